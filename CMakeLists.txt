@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because PCL's VTK dependency (MPI target) needs it at generate time on Debian 12.
+project(legipulate VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(LEGI_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LEGI_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(mujoco 2.2 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# where models/ and scenarios/ live unless LEGI_ROOT says otherwise at run time
+set(LEGI_DEFAULT_ROOT "${PROJECT_SOURCE_DIR}")
+
+# modules, each using only the ones listed before it (DESIGN.md)
+add_subdirectory(src/common)
+add_subdirectory(src/scenario)
+add_subdirectory(src/kinematics)
+add_subdirectory(src/sim)
+add_subdirectory(src/control)
+add_subdirectory(src/experiment)
+add_subdirectory(src/batch)
+add_subdirectory(src/cli)
+
+if(LEGI_BUILD_TESTS)
+  enable_testing()
+  #add_subdirectory(tests)
+endif()
+if(LEGI_BUILD_BENCHMARKS)
+  #add_subdirectory(bench)
+endif()

@@ -1,0 +1,51 @@
+// Batches of trials: worker processes, shards, resume, statistics, JUnit.
+//
+// Each trial runs in its own process (`legipulate run`), so a crash or a hang is recorded as an
+// error of that trial and the batch goes on; each record is written atomically, so a killed
+// batch resumes where it stopped.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "legi/scenario/scenario.h"
+
+namespace legi::batch {
+
+struct BatchOptions {
+  std::vector<std::string> inputs;  // scenario files or folders
+  int trials = 0;                   // 0: each scenario's own
+  int jobs = 1;
+  std::string out = "results/batch";
+  std::string baseline;             // results.json to compare with; "" for none
+  int shard_index = 0, shard_count = 1;
+  bool resume = false;
+  std::string junit;                // JUnit XML path; "" for none
+  std::string executable;           // the legipulate binary that runs one trial
+  double trial_timeout_s = 600;     // second: a trial running longer is killed and an error
+};
+
+// Wilson score interval (95%) of k successes in n trials.
+std::pair<double, double> Wilson95(int successes, int trials);
+
+// "K/N" -> (K, N). Throws legi::InputError naming the option.
+std::pair<int, int> ParseShard(const std::string& text);
+
+// Runs the batch and writes DIR/results.json and DIR/trials.csv. Returns the exit code:
+// 0 when every scenario meets its expectation (and the baseline), 1 otherwise.
+// Throws legi::InputError for bad input, before anything is written.
+int RunBatch(const BatchOptions& options);
+
+// Summarises trial records (aggregated per scenario) into a results.json document.
+nlohmann::json Summarise(const std::vector<scenario::Scenario>& scenarios,
+                         const std::vector<nlohmann::json>& records);
+
+// Writes text to path atomically (write a temporary file beside it, then rename).
+void WriteFileAtomic(const std::string& path, const std::string& text);
+
+// The environment block of results.json.
+nlohmann::json Environment();
+
+}  // namespace legi::batch

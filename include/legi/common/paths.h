@@ -1,0 +1,17 @@
+// Where the project's data (models/, scenarios/) lives.
+#pragma once
+
+#include <string>
+
+namespace legi {
+
+// The project root: $LEGI_ROOT if set, else the source tree this binary was built from.
+std::string ProjectRoot();
+
+// ProjectRoot() + "/" + relative
+std::string ProjectPath(const std::string& relative);
+
+// Version string of this build ("0.1.0").
+const char* Version();
+
+}  // namespace legi

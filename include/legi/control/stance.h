@@ -1,0 +1,58 @@
+// Standing: joint goals that hold the stance legs' tips on the ground while the torso shifts
+// (for support before a leg is lifted, as OpenSHC does), and lift a leg for manipulation.
+//
+// Sees the robot only as the controller on the real robot would: its URDF kinematics and the
+// stance joint angles.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "legi/kinematics/leg_chain.h"
+
+namespace legi::control {
+
+using JointArray = std::array<double, 30>;
+
+struct StanceParams {
+  double support_margin_frac = 1.0;  // 0..1: how far towards the support centroid the torso moves
+  double max_shift_m = 0.06;         // metre: cap on the torso shift
+  double lift_height_m = 0.10;       // metre: a lifted tip rises this far above its stance
+  double lift_inward_m = 0.03;       // metre: and moves this far towards its mount
+};
+
+class StanceController {
+ public:
+  StanceController(const kinematics::RobotKinematics& kin, const JointArray& stance_q,
+                   const StanceParams& params = StanceParams());
+
+  // stance tip positions, body frame at stance (metre)
+  const std::array<Eigen::Vector3d, 6>& stance_tips() const { return tips_; }
+
+  // torso shift (body frame x, y) that moves the centre of the torso over the centroid of the
+  // support polygon left when `lifted_leg` is off the ground (capped by max_shift_m)
+  Eigen::Vector2d SupportShift(int lifted_leg) const;
+
+  // where a lifted leg's tip goes (body frame at stance)
+  Eigen::Vector3d LiftedTip(int leg) const;
+
+  // joint goals with the torso shifted by `shift` (body frame, metre) and each leg's tip at
+  // `tips[leg]` (stance frame: body frame before the shift). IK seeded from `seed`.
+  JointArray Goals(const Eigen::Vector2d& shift, const std::array<Eigen::Vector3d, 6>& tips,
+                   const JointArray& seed, double* worst_error_m = nullptr) const;
+
+  const kinematics::RobotKinematics& kinematics() const { return kin_; }
+  const JointArray& stance_q() const { return stance_q_; }
+
+ private:
+  const kinematics::RobotKinematics& kin_;
+  JointArray stance_q_;
+  StanceParams params_;
+  std::array<Eigen::Vector3d, 6> tips_;
+};
+
+// a smooth 0..1 ramp over [0, 1] (zero velocity at both ends)
+double SmoothStep(double s);
+
+}  // namespace legi::control

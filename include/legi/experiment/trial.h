@@ -1,0 +1,77 @@
+// One trial of a scenario: build the world, settle, (perceive, act,) score, record.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "legi/scenario/scenario.h"
+#include "legi/sim/world.h"
+
+namespace legi::experiment {
+
+struct TrialOptions {
+  int trial = 0;
+  bool seed_given = false;
+  uint64_t seed = 0;          // used when seed_given; else scenario seed + trial
+  double settle_s = 1.0;      // second: standing still before anything else
+  double observe_s = 1.0;     // second: standing after the (absent) manipulation
+  sim::ModelFiles files = sim::ModelFiles::Default();
+};
+
+// The path corridor the obstacle must leave (DESIGN.md "Outcomes of a trial").
+struct Corridor {
+  double x_min_m = 0, x_max_m = 0, half_width_m = 0;
+};
+
+// A trial record (DESIGN.md "result.json"); fields that later stages fill stay null until then.
+struct TrialRecord {
+  std::string scenario;
+  std::string file;
+  int trial = 0;
+  uint64_t seed = 0;
+  std::string expected_outcome;
+  std::string outcome;
+  bool success = false;
+  std::string leg;  // manipulating leg, "" when none
+  std::string note; // why the outcome is what it is, for a human
+  Corridor corridor;
+  std::vector<std::array<double, 3>> object_start_m, object_final_m;  // body frame at start
+  std::map<std::string, double> peak_abs_effort;                     // joint -> |effort|
+  bool overload_triggered = false;
+  bool shutdown = false;
+  std::vector<std::string> shutdown_joints;
+  bool robot_fell = false;
+  double max_tilt_deg = 0;
+  double torso_drift_m = 0;   // horizontal torso displacement from its settled position
+  double sim_time_s = 0;
+  double wall_time_s = 0;
+  std::string warnings;       // MuJoCo warnings, empty when none
+  std::vector<std::string> stages_missing;  // pipeline stages not built yet
+
+  nlohmann::json ToJson() const;
+};
+
+// Runs one trial. Throws legi::InputError for a bad scenario, legi::RunError when the
+// simulation fails.
+TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& options);
+
+// Outcome of the physics at the end of a trial, before expectations (the scorer).
+struct ScoreInput {
+  bool any_shutdown = false;
+  bool fell = false;
+  bool overload_abort = false;  // overload triggered and the leg returned to stance
+  bool manipulated = false;     // a leg moved to manipulate
+  bool obstacle_at_start = false;
+  bool obstacle_at_end = false;
+  bool detected = true;         // perception reported an obstacle
+};
+std::string Score(const ScoreInput& in);
+
+// Does an object's footprint (world pose, in the body frame at start) intersect the corridor?
+bool InCorridor(const scenario::Object& o, const std::array<double, 3>& pose_body,
+                const Corridor& c);
+
+}  // namespace legi::experiment

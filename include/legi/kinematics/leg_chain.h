@@ -1,0 +1,108 @@
+// Kinematic chains of the robot's legs, read from the URDF with urdfdom.
+//
+// The controller side sees the robot only through this model (never MuJoCo's): forward
+// kinematics, analytic Jacobians and damped least squares inverse kinematics for a 5-DoF leg.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <string>
+#include <vector>
+
+namespace legi::kinematics {
+
+constexpr int kLegJoints = 5;
+using LegVector = Eigen::Matrix<double, kLegJoints, 1>;
+
+// One revolute joint: fixed transform from the parent joint's frame, then rotation about axis.
+struct ChainJoint {
+  std::string name;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  // parent frame -> joint frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();           // in the joint frame
+  double lower = 0, upper = 0;                               // radian
+  double effort = 0;                                         // newton metre
+  double velocity = 0;                                       // radian per second
+};
+
+// Frames of a leg at a configuration: every joint (after its rotation) and the tip.
+struct LegFrames {
+  std::array<Eigen::Isometry3d, kLegJoints> joint;
+  Eigen::Isometry3d tip;
+};
+
+class LegChain {
+ public:
+  LegChain() = default;
+  LegChain(std::string leg, Eigen::Isometry3d mount, std::vector<ChainJoint> joints,
+           Eigen::Isometry3d tip_offset);
+
+  const std::string& leg() const { return leg_; }
+  const std::vector<ChainJoint>& joints() const { return joints_; }
+  const Eigen::Isometry3d& mount() const { return mount_; }  // body frame -> first joint's parent
+
+  // frames in the body frame
+  LegFrames Frames(const LegVector& q) const;
+  Eigen::Isometry3d TipPose(const LegVector& q) const { return Frames(q).tip; }
+
+  // 6 x 5 geometric Jacobian of the tip (linear rows first) in the body frame
+  Eigen::Matrix<double, 6, kLegJoints> Jacobian(const LegVector& q) const;
+
+  LegVector Lower() const;
+  LegVector Upper() const;
+  LegVector Clamp(const LegVector& q) const;
+
+ private:
+  std::string leg_;
+  Eigen::Isometry3d mount_ = Eigen::Isometry3d::Identity();
+  std::vector<ChainJoint> joints_;
+  Eigen::Isometry3d tip_offset_ = Eigen::Isometry3d::Identity();
+};
+
+// IK request: a tip position, and optionally the direction the tarsus should point along
+// (its x axis, for example straight down to keep the tip normal to the ground).
+struct IkOptions {
+  int max_iterations = 100;
+  double position_tolerance_m = 1e-4;     // metre
+  double direction_tolerance_rad = 1e-3;  // radian
+  double damping = 0.02;                  // DLS damping (metre-scaled)
+  double direction_weight = 0.1;          // metre per radian: how much the direction counts
+  double limit_margin_rad = 0.05;         // joint-limit avoidance starts this far from a limit
+  double max_step_rad = 0.3;              // per iteration, per joint
+};
+
+struct IkResult {
+  LegVector q = LegVector::Zero();
+  double position_error_m = 0;      // |desired - achieved| tip position
+  double direction_error_rad = 0;   // angle between the desired and achieved tarsus direction
+  int iterations = 0;
+  bool converged = false;           // both errors within tolerance
+};
+
+// Damped least squares IK from a seed, with joint-limit avoidance in the null space of the task.
+// Outside the workspace it returns the closest configuration it found (never throws) and
+// reports the error: the trajectory's behaviour is followed as closely as the leg can.
+IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
+                 const Eigen::Vector3d* target_direction, const LegVector& seed,
+                 const IkOptions& options = IkOptions());
+
+// The robot's six legs in OpenSHC order (AR BR CR CL BL AL), from a URDF file.
+class RobotKinematics {
+ public:
+  // throws legi::InputError naming the file on a missing or malformed URDF
+  static RobotKinematics FromUrdf(const std::string& path);
+
+  const std::array<LegChain, 6>& legs() const { return legs_; }
+  const LegChain& leg(int i) const { return legs_[i]; }
+  int LegIndex(const std::string& name) const;  // -1 when unknown
+  double total_mass_kg() const { return total_mass_kg_; }
+
+ private:
+  std::array<LegChain, 6> legs_;
+  double total_mass_kg_ = 0;
+};
+
+// Leg names and joint names, OpenSHC order.
+const std::array<const char*, 6>& LegNames();
+const std::array<const char*, kLegJoints>& JointNames();
+
+}  // namespace legi::kinematics

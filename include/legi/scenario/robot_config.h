@@ -1,0 +1,32 @@
+// The robot's configuration files beside its model (models/weaver/servos.yaml).
+#pragma once
+
+#include <string>
+
+namespace legi::scenario {
+
+// A simulated Dynamixel servo; every joint uses the same one (one effort scale for the robot).
+struct ServoConfig {
+  std::string model = "MX-106";
+  double stall_torque_nm = 8.4;           // newton metre
+  double no_load_speed_rad_s = 2.356;     // radian per second
+  double kp_nm_per_rad = 80;              // newton metre per radian of position error
+  double velocity_feedforward = 1.0;      // 0..1
+  std::string effort_mapping = "present_load";
+  double effort_full_scale = 4603;        // effort at stall torque (present_load) ...
+  double torque_constant_nm_per_a = 1.615;  // ... or 1000 * tau / kt (present_current)
+  double effort_quantum = 4.5;            // effort per register count
+  double effort_noise_counts = 2.0;       // reading noise, register counts (1 sigma)
+  int reading_latency_cycles = 1;
+  double bus_period_s = 0.01;             // second
+  double shutdown_effort = 3500;
+
+  // effort on the paper's scale for a motor torque
+  double EffortFromTorque(double torque_nm) const;
+  double TorqueFromEffort(double effort) const;
+};
+
+// Reads a servos.yaml. Throws legi::InputError.
+ServoConfig LoadServoConfig(const std::string& path);
+
+}  // namespace legi::scenario

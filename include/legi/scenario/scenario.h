@@ -1,0 +1,81 @@
+// The scenario spec: a YAML file (DESIGN.md "Scenario file") to a validated plain struct.
+//
+// Parsing is strict: unknown keys, wrong types, missing required keys and impossible values
+// throw legi::InputError naming the file and the key (for example "objects[0].mass_kg").
+// Units inside are SI; the file's mm and deg are converted here, once.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace legi::scenario {
+
+enum class Shape { kBox, kCylinder, kSphere };
+const char* ShapeName(Shape shape);
+
+struct Object {
+  std::string name;
+  Shape shape = Shape::kBox;
+  // box: {length along the robot's y at yaw 0, width along x, height};
+  // cylinder: {diameter, height}; sphere: {diameter}
+  std::vector<double> size_m;
+  double mass_kg = 0.0;
+  double x_m = 0.0, y_m = 0.0;  // centre on the floor, robot body frame
+  double yaw_rad = 0.0;
+  bool lying = false;           // cylinder on its side (axis along y at yaw 0)
+
+  // footprint half extents in the object's own frame (x, y), metre
+  double HalfX() const;
+  double HalfY() const;
+  double Height() const;
+};
+
+struct Randomize {
+  double position_m = 0.0;     // uniform +- on x and y of every object
+  double yaw_rad = 0.0;        // uniform +- on every object's yaw
+  double friction_frac = 0.0;  // uniform +- fraction on the surface's object friction
+};
+
+struct Expect {
+  std::string outcome = "cleared";
+  double min_success_rate = 0.9;
+};
+
+struct Scenario {
+  std::string file;  // where it was read from
+  std::string name;
+  std::string description;
+  uint64_t seed = 1;
+  int trials = 20;
+  std::string surface = "carpet";
+  double robot_x_m = 0.0, robot_y_m = 0.0, robot_yaw_rad = 0.0;
+  std::vector<Object> objects;
+  Randomize randomize;
+  std::string behaviour = "push_aside";
+  std::string leg = "auto";
+  Expect expect;
+};
+
+// Outcomes a trial can end with (DESIGN.md "Outcomes of a trial").
+const std::vector<std::string>& Outcomes();
+
+// Reads and validates a scenario file. Throws legi::InputError.
+Scenario LoadScenario(const std::string& path);
+
+// All *.yaml under a directory (sorted, recursive) or the file itself.
+std::vector<std::string> ScenarioFiles(const std::string& file_or_dir);
+
+// Friction of a floor surface (models/surfaces.yaml).
+struct Surface {
+  std::string name;
+  double object_friction = 0.0;  // sliding friction of a cardboard or plastic object on it
+  double tip_friction = 0.0;     // sliding friction of the robot's rubber feet on it
+  std::string source;            // where the figures come from
+};
+
+// Reads models/surfaces.yaml (or another file). Throws legi::InputError.
+std::map<std::string, Surface> LoadSurfaces(const std::string& path);
+
+}  // namespace legi::scenario

@@ -1,0 +1,57 @@
+// Simulated Dynamixel servos: position loop on a DC motor's torque-speed line, load reading on
+// the paper's effort scale (quantised, noisy, peak-held over a bus cycle, one cycle late), and
+// protective shutdown.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "legi/common/rng.h"
+#include "legi/scenario/robot_config.h"
+
+namespace legi::sim {
+
+class ServoBank {
+ public:
+  ServoBank() = default;
+  ServoBank(int count, const scenario::ServoConfig& config);
+
+  // back to power-on: goals at the given positions, readings zero, torque on, noise reseeded
+  void Reset(const std::vector<double>& positions, uint64_t seed);
+
+  // goal position (radian) and goal velocity (radian per second, fed forward) of servo i
+  void SetGoal(int i, double position, double velocity = 0.0);
+  double goal(int i) const { return goal_[i]; }
+
+  // one physics step: the motor torque of every servo from its joint's position and velocity.
+  // Samples the load (peak hold) and trips the shutdown.
+  void Update(const double* q, const double* qd, double* torque_out);
+
+  // a bus cycle (the controller's period): the reading the controller sees now is the peak
+  // |effort| (signed) of an earlier cycle, quantised and noisy
+  void BusCycle();
+
+  double reading(int i) const { return reading_[i]; }             // effort, paper scale
+  double true_effort(int i) const { return effort_[i]; }          // this step, no noise
+  double peak_abs_effort(int i) const { return peak_abs_[i]; }    // since Reset, no noise
+  bool shutdown(int i) const { return shutdown_[i]; }
+  bool any_shutdown() const;
+  int count() const { return static_cast<int>(goal_.size()); }
+  const scenario::ServoConfig& config() const { return config_; }
+
+  // torque off on servo i as a fault would do (the protective shutdown is the same state)
+  void ForceShutdown(int i) { shutdown_[i] = true; }
+
+ private:
+  scenario::ServoConfig config_;
+  std::vector<double> goal_, goal_velocity_;
+  std::vector<double> effort_;        // this physics step
+  std::vector<double> cycle_peak_;    // signed effort with the largest magnitude this cycle
+  std::vector<std::vector<double>> pipeline_;  // cycle peaks waiting out the reading latency
+  std::vector<double> reading_;
+  std::vector<double> peak_abs_;
+  std::vector<bool> shutdown_;
+  Rng rng_;
+};
+
+}  // namespace legi::sim

@@ -1,0 +1,120 @@
+// The world of a trial: the robot's MJCF plus the scenario's floor and objects, compiled by
+// MuJoCo, owned here. Everything outside the simulation layer gets const views or copies.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "legi/common/rng.h"
+#include "legi/scenario/robot_config.h"
+#include "legi/scenario/scenario.h"
+#include "legi/sim/servo.h"
+
+namespace legi::sim {
+
+// Where the robot's files are (defaults: the project's models/).
+struct ModelFiles {
+  std::string mjcf;      // models/weaver/weaver.xml
+  std::string servos;    // models/weaver/servos.yaml
+  std::string surfaces;  // models/surfaces.yaml
+  static ModelFiles Default();
+};
+
+// An object as placed in one trial, after randomisation (world frame, SI).
+struct PlacedObject {
+  scenario::Object spec;
+  double x_m = 0, y_m = 0, yaw_rad = 0;  // world frame
+};
+
+// What the world builder decided for one trial.
+struct WorldSpec {
+  std::string xml;             // complete MJCF
+  std::string surface;
+  double object_friction = 0;  // after randomisation
+  double tip_friction = 0;
+  std::vector<PlacedObject> objects;
+  double robot_x_m = 0, robot_y_m = 0, robot_yaw_rad = 0;
+};
+
+// Builds the world MJCF of one trial: the scenario's surface and objects, randomised with rng
+// (trial seed). Throws legi::InputError for an unknown surface.
+WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& rng);
+
+struct ModelDeleter { void operator()(mjModel* m) const { mj_deleteModel(m); } };
+struct DataDeleter { void operator()(mjData* d) const { mj_deleteData(d); } };
+
+// Compiles MJCF text (through a MuJoCo virtual file). Throws legi::RunError with MuJoCo's message.
+std::unique_ptr<mjModel, ModelDeleter> CompileMjcf(const std::string& xml,
+                                                   const std::string& name = "world.xml");
+
+// The robot's indices in a compiled model, looked up once by name (a miss throws with the name).
+struct RobotIndex {
+  int root_body = -1;
+  int root_qpos = -1, root_dof = -1;
+  std::array<int, 30> qpos{}, dof{}, actuator{}, joint{};  // OpenSHC order, 5 joints per leg
+  std::array<int, 6> tip_site{};
+  std::array<std::vector<int>, 6> leg_bodies;  // bodies of each leg (for contact checks)
+  int camera = -1;
+  int stance_key = -1;
+  static RobotIndex Lookup(const mjModel* m);
+};
+
+// A running world: model, data, servos. Steps the physics with the servos in the loop.
+class Simulation {
+ public:
+  Simulation(const WorldSpec& world, const scenario::ServoConfig& servos);
+
+  const mjModel* model() const { return model_.get(); }
+  const mjData* data() const { return data_.get(); }
+  mjData* mutable_data() { return data_.get(); }
+  const RobotIndex& robot() const { return index_; }
+  const WorldSpec& world() const { return world_; }
+  ServoBank& servos() { return servos_; }
+  const ServoBank& servos() const { return servos_; }
+
+  // back to the stance keyframe, servo goals at stance, noise seeded
+  void Reset(uint64_t seed);
+
+  // one physics step with the servos in the loop
+  void Step();
+
+  double time() const { return data_->time; }
+  double timestep() const { return model_->opt.timestep; }
+
+  // robot joint positions and velocities, OpenSHC order (what the servos' encoders read)
+  std::array<double, 30> JointPositions() const;
+  std::array<double, 30> JointVelocities() const;
+  // stance joint angles from the keyframe
+  const std::vector<double>& stance() const { return stance_; }
+
+  // object bodies in scenario order
+  const std::vector<int>& object_bodies() const { return object_bodies_; }
+  // [x, y, yaw] of object i, world frame
+  std::array<double, 3> ObjectPose(int i) const;
+
+  // MuJoCo warnings raised so far (d->warning), as text; empty when none
+  std::string Warnings() const;
+  // NaN or runaway state
+  bool Diverged() const;
+
+ private:
+  WorldSpec world_;
+  std::unique_ptr<mjModel, ModelDeleter> model_;
+  std::unique_ptr<mjData, DataDeleter> data_;
+  RobotIndex index_;
+  ServoBank servos_;
+  std::vector<double> stance_;
+  std::vector<int> object_bodies_;
+  std::array<double, 30> q_{}, qd_{}, tau_{};
+};
+
+// Rejects a world whose objects overlap the robot or each other at stance: throws
+// legi::InputError naming the scenario file and the object's key.
+void CheckPlacement(const scenario::Scenario& s, const Simulation& sim);
+
+}  // namespace legi::sim

@@ -1,0 +1,423 @@
+#include "legi/batch/batch.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <mujoco/mujoco.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "legi/common/error.h"
+#include "legi/common/paths.h"
+
+extern char** environ;
+
+namespace legi::batch {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::pair<double, double> Wilson95(int k, int n) {
+  if (n <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054;
+  double p = static_cast<double>(k) / n;
+  double denom = 1 + z * z / n;
+  double centre = (p + z * z / (2.0 * n)) / denom;
+  double half = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::pair<int, int> ParseShard(const std::string& text) {
+  int k = -1, n = -1;
+  char slash = 0, extra = 0;
+  std::istringstream is(text);
+  if (!(is >> k >> slash >> n) || slash != '/' || (is >> extra) || n < 1 || k < 0 || k >= n) {
+    throw InputError("--shard", "", "expected K/N with 0 <= K < N, got '" + text + "'");
+  }
+  return {k, n};
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw RunError("cannot write " + tmp);
+    out << text;
+    out.flush();
+    if (!out) throw RunError("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+json Environment() {
+  std::string cpu = "unknown";
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  int v = mj_version();
+  std::string mujoco = std::to_string(v / 100) + "." + std::to_string(v / 10 % 10) + "." +
+                       std::to_string(v % 10);
+#if defined(__clang__)
+  std::string compiler = std::string("clang ") + __clang_version__;
+#elif defined(__GNUC__)
+  std::string compiler = std::string("gcc ") + __VERSION__;
+#else
+  std::string compiler = "unknown";
+#endif
+  return {{"legipulate", Version()}, {"mujoco", mujoco}, {"gl_renderer", nullptr},
+          {"compiler", compiler}, {"cpu", cpu}};
+}
+
+json Summarise(const std::vector<scenario::Scenario>& scenarios, const std::vector<json>& records) {
+  json out;
+  out["version"] = 1;
+  out["environment"] = Environment();
+  out["scenarios"] = json::array();
+  for (const auto& s : scenarios) {
+    int n = 0, k = 0;
+    std::map<std::string, int> outcomes;
+    for (const auto& r : records) {
+      if (r.value("scenario", "") != s.name) continue;
+      ++n;
+      if (r.value("success", false)) ++k;
+      outcomes[r.value("outcome", "error")]++;
+    }
+    auto [lo, hi] = Wilson95(k, n);
+    out["scenarios"].push_back({{"name", s.name}, {"file", s.file}, {"trials", n},
+                                {"successes", k},
+                                {"success_rate", n ? static_cast<double>(k) / n : 0.0},
+                                {"wilson95", {lo, hi}},
+                                {"expected_outcome", s.expect.outcome},
+                                {"min_success_rate", s.expect.min_success_rate},
+                                {"outcomes", outcomes}});
+  }
+  out["trials"] = records;
+  return out;
+}
+
+namespace {
+
+struct Job {
+  const scenario::Scenario* scenario;
+  int trial;
+  std::string dir;
+};
+
+struct Running {
+  pid_t pid;
+  Job job;
+  std::chrono::steady_clock::time_point start;
+};
+
+bool ReadRecord(const std::string& path, json* out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  try {
+    *out = json::parse(in);
+    return out->is_object() && out->contains("outcome");
+  } catch (const json::exception&) {
+    return false;
+  }
+}
+
+pid_t Spawn(const BatchOptions& o, const Job& job) {
+  fs::create_directories(job.dir);
+  std::vector<std::string> args = {o.executable, "run", job.scenario->file, "--trial",
+                                   std::to_string(job.trial), "--out", job.dir};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  std::string log = job.dir + "/log.txt";
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  // one rendering thread per worker (llvmpipe starts one per core otherwise)
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    if (std::string(*e).rfind("LP_NUM_THREADS=", 0) != 0) env.emplace_back(*e);
+  }
+  env.emplace_back("LP_NUM_THREADS=1");
+  std::vector<char*> envp;
+  for (auto& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  pid_t pid = -1;
+  int rc = posix_spawn(&pid, o.executable.c_str(), &fa, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw RunError("cannot start " + o.executable + ": " + std::strerror(rc));
+  return pid;
+}
+
+std::string LastLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+// a trial that did not produce a record: an error of its own, not a failure of the scenario
+json ErrorRecord(const Job& job, const std::string& why) {
+  return {{"scenario", job.scenario->name}, {"file", job.scenario->file}, {"trial", job.trial},
+          {"seed", job.scenario->seed + job.trial},
+          {"expected_outcome", job.scenario->expect.outcome}, {"outcome", "error"},
+          {"success", false}, {"note", why}};
+}
+
+std::string Csv(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return o + "\"";
+}
+
+std::string Num(const json& v) {
+  if (v.is_null()) return "";
+  std::ostringstream os;
+  os.precision(6);
+  if (v.is_number()) os << v.get<double>();
+  else if (v.is_boolean()) os << (v.get<bool>() ? "true" : "false");
+  else os << v.dump();
+  return os.str();
+}
+
+std::string XmlEscape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+}  // namespace
+
+int RunBatch(const BatchOptions& o) {
+  // every scenario is read and checked before anything is written
+  if (o.inputs.empty()) throw InputError("batch", "", "no scenario given");
+  if (o.jobs < 1) throw InputError("--jobs", "", "must be at least 1");
+  if (o.trials < 0) throw InputError("--trials", "", "must be at least 1");
+  std::vector<scenario::Scenario> scenarios;
+  std::set<std::string> names;
+  for (const auto& in : o.inputs) {
+    for (const auto& f : scenario::ScenarioFiles(in)) {
+      scenarios.push_back(scenario::LoadScenario(f));
+      if (!names.insert(scenarios.back().name).second) {
+        throw InputError(f, "name", "'" + scenarios.back().name + "' is used by another scenario");
+      }
+    }
+  }
+  json baseline;
+  if (!o.baseline.empty()) {
+    std::ifstream in(o.baseline);
+    if (!in) throw InputError(o.baseline, "", "no such file");
+    try {
+      baseline = json::parse(in);
+    } catch (const json::exception& e) {
+      throw InputError(o.baseline, "", std::string("not JSON: ") + e.what());
+    }
+    if (!baseline.is_object() || !baseline.contains("scenarios") ||
+        !baseline["scenarios"].is_array()) {
+      throw InputError(o.baseline, "scenarios", "missing or not a list");
+    }
+  }
+
+  // the work: every (scenario, trial) of this shard, minus what a resumed batch already has
+  std::vector<Job> todo;
+  std::vector<json> records;
+  for (const auto& s : scenarios) {
+    int n = o.trials > 0 ? o.trials : s.trials;
+    for (int k = 0; k < n; ++k) {
+      if (k % o.shard_count != o.shard_index) continue;
+      Job job{&s, k, o.out + "/trials/" + s.name + "/" + std::to_string(k)};
+      json rec;
+      if (o.resume && ReadRecord(job.dir + "/result.json", &rec)) {
+        records.push_back(rec);
+        continue;
+      }
+      todo.push_back(job);
+    }
+  }
+  if (!o.resume && fs::exists(o.out + "/trials")) {
+    throw InputError(o.out, "--out", "holds an earlier batch; pass --resume or another --out");
+  }
+  fs::create_directories(o.out);
+
+  // J workers at a time
+  const bool tty = ::isatty(2);
+  const size_t total = todo.size();
+  size_t next = 0, done = 0;
+  std::vector<Running> running;
+  std::map<std::string, int> tally;
+  auto wall0 = std::chrono::steady_clock::now();
+  auto progress = [&](const Job& job, const json& rec) {
+    ++done;
+    std::string outcome = rec.value("outcome", "error");
+    tally[outcome]++;
+    if (tty) {
+      int width = 30, filled = total ? static_cast<int>(width * done / total) : width;
+      std::string tallies;
+      for (const auto& kv : tally) tallies += " " + kv.first + ":" + std::to_string(kv.second);
+      std::fprintf(stderr, "\r[%s%s] %zu/%zu%s   ", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), done, total, tallies.c_str());
+      if (done == total) std::fprintf(stderr, "\n");
+    } else {
+      std::fprintf(stderr, "[%zu/%zu] %s #%d %s\n", done, total, job.scenario->name.c_str(),
+                   job.trial, outcome.c_str());
+    }
+  };
+  while (next < total || !running.empty()) {
+    while (next < total && static_cast<int>(running.size()) < o.jobs) {
+      const Job& job = todo[next++];
+      running.push_back({Spawn(o, job), job, std::chrono::steady_clock::now()});
+    }
+    bool reaped = false;
+    for (size_t i = 0; i < running.size(); ++i) {
+      Running& r = running[i];
+      int status = 0;
+      pid_t w = ::waitpid(r.pid, &status, WNOHANG);
+      double age = std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+      if (w == 0 && age > o.trial_timeout_s) {
+        ::kill(r.pid, SIGKILL);
+        ::waitpid(r.pid, &status, 0);
+        json rec = ErrorRecord(r.job, "timed out after " + std::to_string(o.trial_timeout_s) + " s");
+        WriteFileAtomic(r.job.dir + "/result.json", rec.dump(2) + "\n");
+        records.push_back(rec);
+        progress(r.job, rec);
+      } else if (w == r.pid) {
+        json rec;
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 2) {
+          // bad input found only when building a trial's world (for example a randomised
+          // placement that overlaps the robot): the batch stops with the trial's message
+          for (auto& other : running) {
+            if (other.pid != r.pid) ::kill(other.pid, SIGKILL);
+          }
+          throw InputError(r.job.scenario->file, "", LastLine(r.job.dir + "/log.txt"));
+        }
+        if (!ReadRecord(r.job.dir + "/result.json", &rec)) {
+          std::string why = WIFSIGNALED(status)
+                                ? "crashed (signal " + std::to_string(WTERMSIG(status)) + ")"
+                                : "exited " + std::to_string(WEXITSTATUS(status)) +
+                                      " without a record";
+          std::string last = LastLine(r.job.dir + "/log.txt");
+          rec = ErrorRecord(r.job, why + (last.empty() ? "" : ": " + last));
+          WriteFileAtomic(r.job.dir + "/result.json", rec.dump(2) + "\n");
+        }
+        records.push_back(rec);
+        progress(r.job, rec);
+      } else {
+        continue;
+      }
+      running.erase(running.begin() + i);
+      --i;
+      reaped = true;
+    }
+    if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+
+  // records in a fixed order, whatever the order they finished in
+  std::sort(records.begin(), records.end(), [&](const json& a, const json& b) {
+    auto ia = std::find_if(scenarios.begin(), scenarios.end(),
+                           [&](const auto& s) { return s.name == a.value("scenario", ""); });
+    auto ib = std::find_if(scenarios.begin(), scenarios.end(),
+                           [&](const auto& s) { return s.name == b.value("scenario", ""); });
+    if (ia != ib) return ia < ib;
+    return a.value("trial", 0) < b.value("trial", 0);
+  });
+  json results = Summarise(scenarios, records);
+  results["wall_time_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  // expectations and baseline
+  int code = 0;
+  for (auto& sc : results["scenarios"]) {
+    std::string why;
+    if (sc["success_rate"].get<double>() < sc["min_success_rate"].get<double>()) {
+      why = "success rate below " + Num(sc["min_success_rate"]);
+    }
+    if (!baseline.is_null()) {
+      for (const auto& b : baseline["scenarios"]) {
+        if (b.value("name", "") != sc["name"].get<std::string>() || !b.contains("wilson95")) continue;
+        double lo = b["wilson95"][0].get<double>();
+        if (sc["success_rate"].get<double>() < lo) {
+          why += std::string(why.empty() ? "" : "; ") + "below the baseline's interval (" +
+                 Num(lo) + ")";
+        }
+      }
+    }
+    sc["passed"] = why.empty();
+    if (!why.empty()) {
+      sc["failure"] = why;
+      code = 1;
+    }
+    std::fprintf(stderr, "%-24s %3d/%-3d success %.2f [%.2f, %.2f] expected %s%s\n",
+                 sc["name"].get<std::string>().c_str(), sc["successes"].get<int>(),
+                 sc["trials"].get<int>(), sc["success_rate"].get<double>(),
+                 sc["wilson95"][0].get<double>(), sc["wilson95"][1].get<double>(),
+                 sc["expected_outcome"].get<std::string>().c_str(),
+                 why.empty() ? "" : ("  FAIL: " + why).c_str());
+  }
+  WriteFileAtomic(o.out + "/results.json", results.dump(2) + "\n");
+
+  // trials.csv: one row per trial
+  std::ostringstream csv;
+  csv << "scenario,trial,seed,expected_outcome,outcome,success,leg,key_point_error_m,"
+         "tip_rms_error_m,tip_max_error_m,overload_triggered,shutdown,robot_fell,"
+         "perception_hz,sim_time_s,wall_time_s\n";
+  for (const auto& r : records) {
+    auto f = [&](const char* k) { return r.contains(k) ? Num(r[k]) : std::string(); };
+    auto s = [&](const char* k) {
+      return r.contains(k) && r[k].is_string() ? Csv(r[k].get<std::string>()) : std::string();
+    };
+    csv << s("scenario") << "," << f("trial") << "," << f("seed") << "," << s("expected_outcome")
+        << "," << s("outcome") << "," << f("success") << "," << s("leg") << ","
+        << f("key_point_error_m") << "," << f("tip_rms_error_m") << "," << f("tip_max_error_m")
+        << "," << f("overload_triggered") << "," << f("shutdown") << "," << f("robot_fell") << ","
+        << f("perception_hz") << "," << f("sim_time_s") << "," << f("wall_time_s") << "\n";
+  }
+  WriteFileAtomic(o.out + "/trials.csv", csv.str());
+
+  // JUnit: a test case per scenario
+  if (!o.junit.empty()) {
+    std::ostringstream x;
+    int failures = 0;
+    for (const auto& sc : results["scenarios"]) failures += sc["passed"].get<bool>() ? 0 : 1;
+    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"legipulate\" tests=\""
+      << results["scenarios"].size() << "\" failures=\"" << failures << "\">\n";
+    for (const auto& sc : results["scenarios"]) {
+      x << "  <testcase classname=\"legipulate\" name=\"" << XmlEscape(sc["name"]) << "\">\n";
+      if (!sc["passed"].get<bool>()) {
+        x << "    <failure message=\"" << XmlEscape(sc["failure"]) << "\">outcomes "
+          << XmlEscape(sc["outcomes"].dump()) << "</failure>\n";
+      }
+      x << "  </testcase>\n";
+    }
+    x << "</testsuite>\n";
+    WriteFileAtomic(o.junit, x.str());
+  }
+  return code;
+}
+
+}  // namespace legi::batch

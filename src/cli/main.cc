@@ -1,0 +1,125 @@
+// legipulate: the command line (thin; everything it does is in the libraries).
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "legi/batch/batch.h"
+#include "legi/common/error.h"
+#include "legi/common/paths.h"
+#include "legi/experiment/trial.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitBadInput = 2;
+
+std::string SelfPath() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("legipulate") : p.string();
+}
+
+[[noreturn]] void NotYet(const std::string& what) {
+  std::fprintf(stderr, "legipulate: %s is not available yet (it comes with the %s)\n",
+               what.c_str(), what == "--video" ? "video issue" : "perception issue");
+  std::exit(kExitFailed);
+}
+
+int Run(const std::string& file, int trial, bool seed_given, long long seed, const std::string& out,
+        const std::string& video) {
+  if (!video.empty()) NotYet("--video");
+  legi::scenario::Scenario s = legi::scenario::LoadScenario(file);
+  legi::experiment::TrialOptions o;
+  o.trial = trial;
+  o.seed_given = seed_given;
+  o.seed = static_cast<uint64_t>(seed);
+  legi::experiment::TrialRecord r = legi::experiment::RunTrial(s, o);
+  nlohmann::json j = r.ToJson();
+  if (!out.empty()) legi::batch::WriteFileAtomic(out + "/result.json", j.dump(2) + "\n");
+  std::printf("%s trial %d seed %llu: %s (expected %s)%s%s\n", r.scenario.c_str(), r.trial,
+              static_cast<unsigned long long>(r.seed), r.outcome.c_str(),
+              r.expected_outcome.c_str(), r.note.empty() ? "" : " - ", r.note.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"legipulate: obstacle legipulation with a simulated hexapod (MuJoCo)"};
+  app.set_version_flag("--version", std::string("legipulate ") + legi::Version());
+  app.require_subcommand(1);
+
+  // run
+  CLI::App* run = app.add_subcommand("run", "Run one trial of a scenario; writes DIR/result.json");
+  std::string run_file, run_out, run_video;
+  int run_trial = 0;
+  long long run_seed = 0;
+  run->add_option("scenario", run_file, "Scenario YAML file")->required();
+  run->add_option("--trial", run_trial, "Trial index K (seed = scenario seed + K)")
+      ->check(CLI::NonNegativeNumber);
+  CLI::Option* seed_opt = run->add_option("--seed", run_seed, "Seed (overrides seed + K)")
+                              ->check(CLI::NonNegativeNumber);
+  run->add_option("--out", run_out, "Output folder for result.json");
+  run->add_option("--video", run_video, "Write an H.264 MP4 of the run");
+
+  // batch
+  CLI::App* batch = app.add_subcommand("batch", "Run every trial of scenarios, J at a time");
+  legi::batch::BatchOptions bo;
+  std::string shard;
+  batch->add_option("scenarios", bo.inputs, "Scenario files or folders")->required();
+  batch->add_option("--trials", bo.trials, "Trials per scenario (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  batch->add_option("--jobs", bo.jobs, "Parallel worker processes")->check(CLI::PositiveNumber);
+  batch->add_option("--out", bo.out, "Output folder")->capture_default_str();
+  batch->add_option("--baseline", bo.baseline, "results.json to compare success rates with");
+  batch->add_option("--shard", shard, "Run only trials with index % N == K (K/N)");
+  batch->add_flag("--resume", bo.resume, "Skip trials already in the output folder");
+  batch->add_option("--junit", bo.junit, "Write a JUnit XML report");
+  batch->add_option("--trial-timeout", bo.trial_timeout_s, "Seconds before a trial is killed")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+
+  // perceive
+  CLI::App* perceive = app.add_subcommand("perceive", "Run the perception pipeline alone");
+  std::string p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save;
+  auto* p_s = perceive->add_option("--scenario", p_scenario, "Scenario YAML (first depth frame)");
+  auto* p_c = perceive->add_option("--cloud", p_cloud, "Recorded .pcd (camera optical frame)");
+  p_s->excludes(p_c);
+  perceive->add_option("--camera-pose", p_pose, "\"x y z roll pitch yaw\" (m, deg), body frame");
+  perceive->add_option("--workspace", p_workspace, "\"xmin xmax ymin ymax zmin zmax\" (m)");
+  perceive->add_option("--out", p_out, "Output JSON file");
+  perceive->add_option("--save-cloud", p_save, "Write the input cloud as DIR/input.pcd");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+
+  try {
+    if (*run) return Run(run_file, run_trial, seed_opt->count() > 0, run_seed, run_out, run_video);
+    if (*batch) {
+      if (!shard.empty()) std::tie(bo.shard_index, bo.shard_count) = legi::batch::ParseShard(shard);
+      bo.executable = SelfPath();
+      return legi::batch::RunBatch(bo);
+    }
+    if (*perceive) {
+      if (p_scenario.empty() && p_cloud.empty()) {
+        throw legi::InputError("perceive", "", "give --scenario or --cloud");
+      }
+      NotYet("perceive");
+    }
+  } catch (const legi::InputError& e) {
+    std::fprintf(stderr, "legipulate: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "legipulate: error: %s\n", e.what());
+    return kExitFailed;
+  }
+  return kExitOk;
+}

@@ -1,0 +1,2 @@
+add_library(legi_control STATIC stance.cc)
+target_link_libraries(legi_control PUBLIC legi_kinematics)

@@ -1,0 +1,66 @@
+#include "legi/control/stance.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace legi::control {
+
+double SmoothStep(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return 0.5 - 0.5 * std::cos(M_PI * s);
+}
+
+StanceController::StanceController(const kinematics::RobotKinematics& kin,
+                                   const JointArray& stance_q, const StanceParams& params)
+    : kin_(kin), stance_q_(stance_q), params_(params) {
+  for (int l = 0; l < 6; ++l) {
+    kinematics::LegVector q;
+    for (int j = 0; j < 5; ++j) q[j] = stance_q[l * 5 + j];
+    tips_[l] = kin_.leg(l).TipPose(q).translation();
+  }
+}
+
+Eigen::Vector2d StanceController::SupportShift(int lifted_leg) const {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (int l = 0; l < 6; ++l) {
+    if (l == lifted_leg) continue;
+    c += tips_[l].head<2>();
+    ++n;
+  }
+  c /= std::max(n, 1);
+  c *= params_.support_margin_frac;
+  if (c.norm() > params_.max_shift_m) c *= params_.max_shift_m / c.norm();
+  return c;
+}
+
+Eigen::Vector3d StanceController::LiftedTip(int leg) const {
+  Eigen::Vector3d tip = tips_[leg];
+  Eigen::Vector3d mount = kin_.leg(leg).mount().translation();
+  Eigen::Vector2d in = (mount.head<2>() - tip.head<2>()).normalized();
+  tip.head<2>() += params_.lift_inward_m * in;
+  tip.z() += params_.lift_height_m;
+  return tip;
+}
+
+JointArray StanceController::Goals(const Eigen::Vector2d& shift,
+                                   const std::array<Eigen::Vector3d, 6>& tips,
+                                   const JointArray& seed, double* worst_error_m) const {
+  JointArray out;
+  const Eigen::Vector3d down(0, 0, -1);
+  double worst = 0;
+  for (int l = 0; l < 6; ++l) {
+    kinematics::LegVector q;
+    for (int j = 0; j < 5; ++j) q[j] = seed[l * 5 + j];
+    // the torso moves by shift: in the moved body frame the tip is at tip - shift
+    Eigen::Vector3d target = tips[l];
+    target.head<2>() -= shift;
+    kinematics::IkResult r = kinematics::SolveIk(kin_.leg(l), target, &down, q);
+    worst = std::max(worst, r.position_error_m);
+    for (int j = 0; j < 5; ++j) out[l * 5 + j] = r.q[j];
+  }
+  if (worst_error_m) *worst_error_m = worst;
+  return out;
+}
+
+}  // namespace legi::control

@@ -1,0 +1,56 @@
+#include "legi/scenario/robot_config.h"
+
+#include "yaml_reader.h"
+
+namespace legi::scenario {
+
+double ServoConfig::EffortFromTorque(double torque_nm) const {
+  if (effort_mapping == "present_current") return 1000.0 * torque_nm / torque_constant_nm_per_a;
+  return effort_full_scale * torque_nm / stall_torque_nm;
+}
+
+double ServoConfig::TorqueFromEffort(double effort) const {
+  if (effort_mapping == "present_current") return effort * torque_constant_nm_per_a / 1000.0;
+  return effort * stall_torque_nm / effort_full_scale;
+}
+
+ServoConfig LoadServoConfig(const std::string& path) {
+  YAML::Node root = LoadYamlFile(path);
+  MapReader top(root, path, "");
+  if (!top.Has("servo")) top.Fail("servo", "missing (required)");
+  MapReader r(top.Node("servo"), path, "servo");
+  ServoConfig c;
+  auto positive = [&](const char* key, double fallback) {
+    return Positive(r, r.Key(key), r.Get<double>(key, "a number", fallback));
+  };
+  c.model = r.Get<std::string>("model", "a string", c.model);
+  c.stall_torque_nm = positive("stall_torque_nm", c.stall_torque_nm);
+  c.no_load_speed_rad_s = positive("no_load_speed_rad_s", c.no_load_speed_rad_s);
+  c.kp_nm_per_rad = positive("kp_nm_per_rad", c.kp_nm_per_rad);
+  c.velocity_feedforward = NonNegative(
+      r, r.Key("velocity_feedforward"),
+      r.Get<double>("velocity_feedforward", "a number", c.velocity_feedforward));
+  if (c.velocity_feedforward > 1) r.Fail(r.Key("velocity_feedforward"), "must be within [0, 1]");
+  c.effort_mapping = OneOf(r, r.Key("effort_mapping"),
+                           r.Get<std::string>("effort_mapping", "a string", c.effort_mapping),
+                           std::vector<std::string>{"present_load", "present_current"});
+  c.effort_full_scale = positive("effort_full_scale", c.effort_full_scale);
+  c.torque_constant_nm_per_a = positive("torque_constant_nm_per_a", c.torque_constant_nm_per_a);
+  c.effort_quantum = NonNegative(r, r.Key("effort_quantum"),
+                                 r.Get<double>("effort_quantum", "a number", c.effort_quantum));
+  c.effort_noise_counts =
+      NonNegative(r, r.Key("effort_noise_counts"),
+                  r.Get<double>("effort_noise_counts", "a number", c.effort_noise_counts));
+  c.reading_latency_cycles = r.Get<int>("reading_latency_cycles", "an integer",
+                                        c.reading_latency_cycles);
+  if (c.reading_latency_cycles < 0 || c.reading_latency_cycles > 10) {
+    r.Fail(r.Key("reading_latency_cycles"), "must be within [0, 10]");
+  }
+  c.bus_period_s = positive("bus_period_s", c.bus_period_s);
+  c.shutdown_effort = positive("shutdown_effort", c.shutdown_effort);
+  r.Finish();
+  top.Finish();
+  return c;
+}
+
+}  // namespace legi::scenario

@@ -1,0 +1,194 @@
+#include "legi/scenario/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "legi/common/error.h"
+#include "yaml_reader.h"
+
+namespace legi::scenario {
+namespace {
+
+Object ReadObject(const YAML::Node& node, const std::string& file, const std::string& path) {
+  MapReader r(node, file, path);
+  Object o;
+  o.name = r.Get<std::string>("name", "a string");
+  std::string shape = r.Get<std::string>("shape", "a string");
+  OneOf(r, r.Key("shape"), shape, std::vector<std::string>{"box", "cylinder", "sphere"});
+  o.shape = shape == "box" ? Shape::kBox : shape == "cylinder" ? Shape::kCylinder : Shape::kSphere;
+  if (!r.Has("size_mm")) r.Fail(r.Key("size_mm"), "missing (required)");
+  std::vector<double> size = Numbers(r, r.Node("size_mm"), r.Key("size_mm"));
+  size_t want = o.shape == Shape::kBox ? 3 : o.shape == Shape::kCylinder ? 2 : 1;
+  if (size.size() != want) {
+    r.Fail(r.Key("size_mm"), "a " + shape + " needs " + std::to_string(want) + " values, got " +
+                                 std::to_string(size.size()));
+  }
+  for (size_t i = 0; i < size.size(); ++i) {
+    Positive(r, r.Key("size_mm") + "[" + std::to_string(i) + "]", size[i]);
+    o.size_m.push_back(size[i] * kMm);
+  }
+  o.mass_kg = Positive(r, r.Key("mass_kg"), r.Get<double>("mass_kg", "a number"));
+  if (!r.Has("position_mm")) r.Fail(r.Key("position_mm"), "missing (required)");
+  std::vector<double> pos = Numbers(r, r.Node("position_mm"), r.Key("position_mm"));
+  if (pos.size() != 2) r.Fail(r.Key("position_mm"), "expected [x, y]");
+  o.x_m = pos[0] * kMm;
+  o.y_m = pos[1] * kMm;
+  o.yaw_rad = Finite(r, r.Key("yaw_deg"), r.Get<double>("yaw_deg", "a number", 0.0)) * kDeg;
+  o.lying = r.Get<bool>("lying", "true or false", false);
+  if (o.lying && o.shape != Shape::kCylinder) r.Fail(r.Key("lying"), "only a cylinder can lie");
+  r.Finish();
+  return o;
+}
+
+}  // namespace
+
+const char* ShapeName(Shape shape) {
+  switch (shape) {
+    case Shape::kBox: return "box";
+    case Shape::kCylinder: return "cylinder";
+    case Shape::kSphere: return "sphere";
+  }
+  return "?";
+}
+
+double Object::HalfX() const {
+  switch (shape) {
+    case Shape::kBox: return size_m[1] / 2;
+    case Shape::kCylinder: return size_m[0] / 2;
+    case Shape::kSphere: return size_m[0] / 2;
+  }
+  return 0;
+}
+
+double Object::HalfY() const {
+  switch (shape) {
+    case Shape::kBox: return size_m[0] / 2;
+    case Shape::kCylinder: return lying ? size_m[1] / 2 : size_m[0] / 2;
+    case Shape::kSphere: return size_m[0] / 2;
+  }
+  return 0;
+}
+
+double Object::Height() const {
+  switch (shape) {
+    case Shape::kBox: return size_m[2];
+    case Shape::kCylinder: return lying ? size_m[0] : size_m[1];
+    case Shape::kSphere: return size_m[0];
+  }
+  return 0;
+}
+
+const std::vector<std::string>& Outcomes() {
+  static const std::vector<std::string> kOutcomes = {
+      "cleared", "overload_abort", "blocked", "fell", "shutdown", "not_detected", "no_obstacle",
+      "error"};
+  return kOutcomes;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  YAML::Node root = LoadYamlFile(path);
+  MapReader r(root, path, "");
+  Scenario s;
+  s.file = path;
+  s.name = r.Get<std::string>("name", "a string");
+  if (s.name.empty() || s.name.find_first_of("/\\ \t") != std::string::npos) {
+    r.Fail("name", "must be a non-empty word without spaces or slashes");
+  }
+  s.description = r.Get<std::string>("description", "a string", "");
+  int64_t seed = r.Get<int64_t>("seed", "an integer", 1);
+  if (seed < 0) r.Fail("seed", "must not be negative");
+  s.seed = static_cast<uint64_t>(seed);
+  s.trials = r.Get<int>("trials", "an integer", 20);
+  if (s.trials < 1) r.Fail("trials", "must be at least 1");
+  s.surface = r.Get<std::string>("surface", "a string", "carpet");
+  if (r.Has("robot")) {
+    MapReader rr(r.Node("robot"), path, "robot");
+    s.robot_x_m = Finite(rr, "robot.x_mm", rr.Get<double>("x_mm", "a number", 0.0)) * kMm;
+    s.robot_y_m = Finite(rr, "robot.y_mm", rr.Get<double>("y_mm", "a number", 0.0)) * kMm;
+    s.robot_yaw_rad = Finite(rr, "robot.yaw_deg", rr.Get<double>("yaw_deg", "a number", 0.0)) *
+                      kDeg;
+    rr.Finish();
+  }
+  if (r.Has("objects")) {
+    YAML::Node objs = r.Node("objects");
+    if (!objs.IsSequence()) r.Fail("objects", "expected a list");
+    std::set<std::string> names;
+    for (size_t i = 0; i < objs.size(); ++i) {
+      std::string key = "objects[" + std::to_string(i) + "]";
+      s.objects.push_back(ReadObject(objs[i], path, key));
+      if (!names.insert(s.objects.back().name).second) {
+        r.Fail(key + ".name", "'" + s.objects.back().name + "' is used twice");
+      }
+    }
+  }
+  if (r.Has("randomize")) {
+    MapReader rr(r.Node("randomize"), path, "randomize");
+    s.randomize.position_m =
+        NonNegative(rr, "randomize.position_mm", rr.Get<double>("position_mm", "a number", 0.0)) *
+        kMm;
+    s.randomize.yaw_rad =
+        NonNegative(rr, "randomize.yaw_deg", rr.Get<double>("yaw_deg", "a number", 0.0)) * kDeg;
+    s.randomize.friction_frac = NonNegative(rr, "randomize.friction_frac",
+                                            rr.Get<double>("friction_frac", "a number", 0.0));
+    if (s.randomize.friction_frac >= 1) rr.Fail("randomize.friction_frac", "must be below 1");
+    rr.Finish();
+  }
+  s.behaviour = r.Get<std::string>("behaviour", "a string", "push_aside");
+  s.leg = OneOf(r, "leg", r.Get<std::string>("leg", "a string", "auto"),
+                std::vector<std::string>{"auto", "AL", "AR", "both"});
+  if (r.Has("expect")) {
+    MapReader rr(r.Node("expect"), path, "expect");
+    s.expect.outcome = OneOf(rr, "expect.outcome", rr.Get<std::string>("outcome", "a string"),
+                             Outcomes());
+    s.expect.min_success_rate = rr.Get<double>("min_success_rate", "a number", 0.9);
+    if (!(s.expect.min_success_rate >= 0 && s.expect.min_success_rate <= 1)) {
+      rr.Fail("expect.min_success_rate", "must be within [0, 1]");
+    }
+    rr.Finish();
+  }
+  r.Finish();
+  return s;
+}
+
+std::vector<std::string> ScenarioFiles(const std::string& file_or_dir) {
+  namespace fs = std::filesystem;
+  if (fs::is_regular_file(file_or_dir)) return {file_or_dir};
+  if (!fs::is_directory(file_or_dir)) throw InputError(file_or_dir, "", "no such file or folder");
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(file_or_dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".yaml") out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw InputError(file_or_dir, "", "holds no .yaml scenario");
+  return out;
+}
+
+std::map<std::string, Surface> LoadSurfaces(const std::string& path) {
+  YAML::Node root = LoadYamlFile(path);
+  MapReader top(root, path, "");
+  if (!top.Has("surfaces")) top.Fail("surfaces", "missing (required)");
+  MapReader all(top.Node("surfaces"), path, "surfaces");
+  std::map<std::string, Surface> out;
+  for (const auto& kv : top.Node("surfaces")) {
+    std::string name = kv.first.as<std::string>();
+    all.Has(name);
+    MapReader r(kv.second, path, "surfaces." + name);
+    Surface s;
+    s.name = name;
+    s.object_friction = Positive(r, r.Key("object_friction"),
+                                 r.Get<double>("object_friction", "a number"));
+    s.tip_friction = Positive(r, r.Key("tip_friction"), r.Get<double>("tip_friction", "a number"));
+    s.source = r.Get<std::string>("source", "a string", "");
+    r.Finish();
+    out[name] = s;
+  }
+  if (out.empty()) top.Fail("surfaces", "defines no surface");
+  top.Finish();
+  return out;
+}
+
+}  // namespace legi::scenario

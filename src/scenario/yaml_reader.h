@@ -1,0 +1,128 @@
+// Strict YAML reading shared by the spec files (private to the scenario module).
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "legi/common/error.h"
+
+namespace legi::scenario {
+
+// Loads a YAML file; a missing file or a syntax error is an InputError naming the file.
+inline YAML::Node LoadYamlFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "no such file");
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, "line " + std::to_string(e.mark.line + 1), e.msg);
+  }
+}
+
+constexpr double kMm = 1e-3;           // metre per millimetre
+constexpr double kDeg = M_PI / 180.0;  // radian per degree
+
+// A YAML map whose keys are checked: every key read is remembered, Finish() rejects the rest.
+class MapReader {
+ public:
+  MapReader(const YAML::Node& node, std::string file, std::string path)
+      : node_(node), file_(std::move(file)), path_(std::move(path)) {
+    if (!node_.IsMap()) Fail(path_.empty() ? "(top level)" : path_, "must be a mapping");
+  }
+
+  bool Has(const std::string& key) {
+    seen_.insert(key);
+    return node_[key].IsDefined() && !node_[key].IsNull();
+  }
+
+  template <typename T>
+  T Get(const std::string& key, const char* type_name) {
+    if (!Has(key)) Fail(Key(key), "missing (required)");
+    return As<T>(node_[key], Key(key), type_name);
+  }
+
+  template <typename T>
+  T Get(const std::string& key, const char* type_name, const T& fallback) {
+    if (!Has(key)) return fallback;
+    return As<T>(node_[key], Key(key), type_name);
+  }
+
+  YAML::Node Node(const std::string& key) {
+    seen_.insert(key);
+    return node_[key];
+  }
+
+  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  void Finish() {
+    for (const auto& kv : node_) {
+      std::string key = kv.first.as<std::string>();
+      if (!seen_.count(key)) Fail(Key(key), "unknown key");
+    }
+  }
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    throw InputError(file_, key, what);
+  }
+
+  template <typename T>
+  T As(const YAML::Node& n, const std::string& key, const char* type_name) const {
+    if (!n.IsScalar()) Fail(key, std::string("expected ") + type_name);
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      Fail(key, std::string("expected ") + type_name + ", got '" + n.Scalar() + "'");
+    }
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  std::set<std::string> seen_;
+};
+
+inline double Finite(const MapReader& r, const std::string& key, double v) {
+  if (!std::isfinite(v)) r.Fail(key, "must be a finite number");
+  return v;
+}
+
+inline double Positive(const MapReader& r, const std::string& key, double v) {
+  Finite(r, key, v);
+  if (v <= 0) r.Fail(key, "must be positive, got " + std::to_string(v));
+  return v;
+}
+
+inline double NonNegative(const MapReader& r, const std::string& key, double v) {
+  Finite(r, key, v);
+  if (v < 0) r.Fail(key, "must not be negative, got " + std::to_string(v));
+  return v;
+}
+
+inline std::vector<double> Numbers(const MapReader& r, const YAML::Node& n, const std::string& key) {
+  if (!n.IsSequence()) r.Fail(key, "expected a list of numbers");
+  std::vector<double> out;
+  for (size_t i = 0; i < n.size(); ++i) {
+    out.push_back(Finite(r, key, r.As<double>(n[i], key + "[" + std::to_string(i) + "]",
+                                              "a number")));
+  }
+  return out;
+}
+
+template <typename Set>
+std::string OneOf(const MapReader& r, const std::string& key, const std::string& v,
+                  const Set& allowed) {
+  if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : " | ") + std::string(a);
+  r.Fail(key, "'" + v + "' is not one of " + list);
+}
+
+}  // namespace legi::scenario

@@ -1,0 +1,86 @@
+#include "legi/sim/servo.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace legi::sim {
+
+ServoBank::ServoBank(int count, const scenario::ServoConfig& config)
+    : config_(config),
+      goal_(count, 0.0),
+      goal_velocity_(count, 0.0),
+      effort_(count, 0.0),
+      cycle_peak_(count, 0.0),
+      reading_(count, 0.0),
+      peak_abs_(count, 0.0),
+      shutdown_(count, false) {}
+
+void ServoBank::Reset(const std::vector<double>& positions, uint64_t seed) {
+  std::fill(goal_velocity_.begin(), goal_velocity_.end(), 0.0);
+  std::fill(effort_.begin(), effort_.end(), 0.0);
+  std::fill(cycle_peak_.begin(), cycle_peak_.end(), 0.0);
+  std::fill(reading_.begin(), reading_.end(), 0.0);
+  std::fill(peak_abs_.begin(), peak_abs_.end(), 0.0);
+  std::fill(shutdown_.begin(), shutdown_.end(), false);
+  for (int i = 0; i < count(); ++i) goal_[i] = positions.at(i);
+  pipeline_.assign(config_.reading_latency_cycles, std::vector<double>(count(), 0.0));
+  rng_ = Rng(seed);
+}
+
+void ServoBank::SetGoal(int i, double position, double velocity) {
+  goal_[i] = position;
+  goal_velocity_[i] = velocity;
+}
+
+void ServoBank::Update(const double* q, const double* qd, double* torque_out) {
+  const double stall = config_.stall_torque_nm;
+  const double w0 = config_.no_load_speed_rad_s;
+  for (int i = 0; i < count(); ++i) {
+    // torque off after a shutdown: the joint is limp
+    if (shutdown_[i]) {
+      torque_out[i] = 0.0;
+      effort_[i] = 0.0;
+      continue;
+    }
+    // duty from the position error and the fed-forward goal velocity, saturated
+    double duty = config_.kp_nm_per_rad / stall * (goal_[i] - q[i]) +
+                  config_.velocity_feedforward * goal_velocity_[i] / w0;
+    duty = std::clamp(duty, -1.0, 1.0);
+    // DC motor: stall torque at full duty and rest, back-EMF proportional to speed
+    double tau = stall * (duty - qd[i] / w0);
+    tau = std::clamp(tau, -stall, stall);
+    torque_out[i] = tau;
+
+    // load sampling and protective shutdown (the servo's own current reading, noise free)
+    double e = config_.EffortFromTorque(tau);
+    effort_[i] = e;
+    if (std::abs(e) > std::abs(cycle_peak_[i])) cycle_peak_[i] = e;
+    peak_abs_[i] = std::max(peak_abs_[i], std::abs(e));
+    if (std::abs(e) >= config_.shutdown_effort) shutdown_[i] = true;
+  }
+}
+
+void ServoBank::BusCycle() {
+  // the cycle's peaks enter the latency pipeline; what leaves it is what the controller reads
+  std::vector<double> ready = cycle_peak_;
+  if (!pipeline_.empty()) {
+    pipeline_.push_back(cycle_peak_);
+    ready = pipeline_.front();
+    pipeline_.erase(pipeline_.begin());
+  }
+  const double q = config_.effort_quantum;
+  for (int i = 0; i < count(); ++i) {
+    // noise in register counts, then quantised to whole counts, clamped to the register's range
+    double counts = ready[i] / (q > 0 ? q : 1.0) + rng_.Normal(0.0, config_.effort_noise_counts);
+    double e = q > 0 ? std::round(counts) * q : counts;
+    const double full = config_.EffortFromTorque(config_.stall_torque_nm);
+    reading_[i] = std::clamp(e, -full, full);
+    cycle_peak_[i] = 0.0;
+  }
+}
+
+bool ServoBank::any_shutdown() const {
+  return std::any_of(shutdown_.begin(), shutdown_.end(), [](bool b) { return b; });
+}
+
+}  // namespace legi::sim

@@ -1,0 +1,381 @@
+#include "legi/sim/world.h"
+
+#include <tinyxml2.h>
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include "legi/common/error.h"
+#include "legi/common/paths.h"
+
+namespace legi::sim {
+namespace {
+
+std::string Fmt(std::initializer_list<double> v) {
+  std::ostringstream os;
+  os.precision(9);
+  bool first = true;
+  for (double x : v) {
+    os << (first ? "" : " ") << x;
+    first = false;
+  }
+  return os.str();
+}
+
+tinyxml2::XMLElement* Child(tinyxml2::XMLElement* parent, const char* name, const std::string& file) {
+  tinyxml2::XMLElement* e = parent->FirstChildElement(name);
+  if (!e) throw InputError(file, std::string("<") + name + ">", "missing");
+  return e;
+}
+
+// body with the given name anywhere under e
+tinyxml2::XMLElement* FindBody(tinyxml2::XMLElement* e, const char* name) {
+  for (tinyxml2::XMLElement* c = e->FirstChildElement("body"); c; c = c->NextSiblingElement("body")) {
+    const char* n = c->Attribute("name");
+    if (n && std::strcmp(n, name) == 0) return c;
+    if (tinyxml2::XMLElement* f = FindBody(c, name)) return f;
+  }
+  return nullptr;
+}
+
+// floor colours, only for the eye (videos)
+const char* SurfaceRgba(const std::string& surface) {
+  if (surface == "carpet") return "0.35 0.38 0.5 1";
+  if (surface == "concrete") return "0.55 0.55 0.53 1";
+  if (surface == "marble") return "0.85 0.85 0.82 1";
+  return "0.5 0.5 0.5 1";
+}
+
+}  // namespace
+
+ModelFiles ModelFiles::Default() {
+  return {ProjectPath("models/weaver/weaver.xml"), ProjectPath("models/weaver/servos.yaml"),
+          ProjectPath("models/surfaces.yaml")};
+}
+
+WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& rng) {
+  // surface, with the trial's friction perturbation
+  std::map<std::string, scenario::Surface> surfaces = scenario::LoadSurfaces(files.surfaces);
+  auto it = surfaces.find(s.surface);
+  if (it == surfaces.end()) {
+    std::string names;
+    for (const auto& kv : surfaces) names += (names.empty() ? "" : " | ") + kv.first;
+    throw InputError(s.file, "surface",
+                     "'" + s.surface + "' is not in " + files.surfaces + " (" + names + ")");
+  }
+  WorldSpec w;
+  w.surface = s.surface;
+  w.tip_friction = it->second.tip_friction;
+  w.object_friction = it->second.object_friction;
+  if (s.randomize.friction_frac > 0) {
+    w.object_friction *= 1.0 + rng.Uniform(-s.randomize.friction_frac, s.randomize.friction_frac);
+  }
+  w.robot_x_m = s.robot_x_m;
+  w.robot_y_m = s.robot_y_m;
+  w.robot_yaw_rad = s.robot_yaw_rad;
+  const double cr = std::cos(s.robot_yaw_rad), sr = std::sin(s.robot_yaw_rad);
+  for (const auto& o : s.objects) {
+    PlacedObject p;
+    p.spec = o;
+    double bx = o.x_m, by = o.y_m, yaw = o.yaw_rad;
+    if (s.randomize.position_m > 0) {
+      bx += rng.Uniform(-s.randomize.position_m, s.randomize.position_m);
+      by += rng.Uniform(-s.randomize.position_m, s.randomize.position_m);
+    }
+    if (s.randomize.yaw_rad > 0) yaw += rng.Uniform(-s.randomize.yaw_rad, s.randomize.yaw_rad);
+    p.x_m = s.robot_x_m + cr * bx - sr * by;
+    p.y_m = s.robot_y_m + sr * bx + cr * by;
+    p.yaw_rad = yaw + s.robot_yaw_rad;
+    w.objects.push_back(p);
+  }
+
+  // the robot's MJCF
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(files.mjcf.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw InputError(files.mjcf, "", std::string("cannot read MJCF: ") + doc.ErrorStr());
+  }
+  tinyxml2::XMLElement* root = doc.RootElement();
+  if (!root || std::strcmp(root->Name(), "mujoco") != 0) {
+    throw InputError(files.mjcf, "<mujoco>", "root element missing");
+  }
+  tinyxml2::XMLElement* worldbody = Child(root, "worldbody", files.mjcf);
+  tinyxml2::XMLElement* base = FindBody(worldbody, "base_link");
+  if (!base) throw InputError(files.mjcf, "body base_link", "missing");
+
+  // the stance keyframe of the robot alone; rewritten below with the objects' poses appended
+  std::vector<double> robot_qpos;
+  tinyxml2::XMLElement* keyframe = root->FirstChildElement("keyframe");
+  if (keyframe) {
+    for (tinyxml2::XMLElement* k = keyframe->FirstChildElement("key"); k;
+         k = k->NextSiblingElement("key")) {
+      const char* n = k->Attribute("name");
+      if (n && std::strcmp(n, "stance") == 0 && k->Attribute("qpos")) {
+        std::istringstream is(k->Attribute("qpos"));
+        double v;
+        while (is >> v) robot_qpos.push_back(v);
+      }
+    }
+    root->DeleteChild(keyframe);
+  }
+  if (robot_qpos.size() != 37) {
+    throw InputError(files.mjcf, "keyframe stance",
+                     "missing or not 37 values (free joint + 30 hinges)");
+  }
+
+  // robot pose in the world
+  robot_qpos[0] = s.robot_x_m;
+  robot_qpos[1] = s.robot_y_m;
+  robot_qpos[3] = std::cos(s.robot_yaw_rad / 2);
+  robot_qpos[4] = 0;
+  robot_qpos[5] = 0;
+  robot_qpos[6] = std::sin(s.robot_yaw_rad / 2);
+  base->SetAttribute("pos", Fmt({robot_qpos[0], robot_qpos[1], robot_qpos[2]}).c_str());
+  base->SetAttribute("quat", Fmt({robot_qpos[3], 0, 0, robot_qpos[6]}).c_str());
+
+  // floor: its friction rules every contact with it (priority) except the feet's explicit pairs
+  tinyxml2::XMLElement* floor = doc.NewElement("geom");
+  floor->SetAttribute("name", "floor");
+  floor->SetAttribute("type", "plane");
+  floor->SetAttribute("size", "5 5 0.05");
+  floor->SetAttribute("contype", 1);
+  floor->SetAttribute("conaffinity", 1);
+  floor->SetAttribute("priority", 1);
+  floor->SetAttribute("friction", Fmt({w.object_friction, 0.005, 0.0001}).c_str());
+  floor->SetAttribute("rgba", SurfaceRgba(s.surface));
+  worldbody->InsertFirstChild(floor);
+
+  // objects, each a free body with a uniform-density geom of the given mass
+  std::vector<double> qpos = robot_qpos;
+  for (const auto& p : w.objects) {
+    const auto& o = p.spec;
+    std::string name = "obj_" + o.name;
+    double z = o.Height() / 2;
+    tinyxml2::XMLElement* body = doc.NewElement("body");
+    body->SetAttribute("name", name.c_str());
+    body->SetAttribute("pos", Fmt({p.x_m, p.y_m, z}).c_str());
+    body->SetAttribute("euler", Fmt({0, 0, p.yaw_rad}).c_str());
+    tinyxml2::XMLElement* joint = doc.NewElement("freejoint");
+    joint->SetAttribute("name", name.c_str());
+    body->InsertEndChild(joint);
+    tinyxml2::XMLElement* g = doc.NewElement("geom");
+    g->SetAttribute("name", name.c_str());
+    g->SetAttribute("type", scenario::ShapeName(o.shape));
+    switch (o.shape) {
+      case scenario::Shape::kBox:
+        g->SetAttribute("size", Fmt({o.HalfX(), o.HalfY(), o.Height() / 2}).c_str());
+        break;
+      case scenario::Shape::kCylinder:
+        g->SetAttribute("size", Fmt({o.size_m[0] / 2, o.size_m[1] / 2}).c_str());
+        if (o.lying) g->SetAttribute("euler", Fmt({M_PI / 2, 0, 0}).c_str());
+        break;
+      case scenario::Shape::kSphere:
+        g->SetAttribute("size", Fmt({o.size_m[0] / 2}).c_str());
+        break;
+    }
+    g->SetAttribute("mass", Fmt({o.mass_kg}).c_str());
+    g->SetAttribute("contype", 1);
+    g->SetAttribute("conaffinity", 3);
+    // cardboard or plastic on the legs' aluminium and rubber
+    g->SetAttribute("friction", "0.5 0.005 0.0001");
+    g->SetAttribute("rgba", "0.8 0.55 0.3 1");
+    body->InsertEndChild(g);
+    worldbody->InsertEndChild(body);
+    qpos.insert(qpos.end(), {p.x_m, p.y_m, z, std::cos(p.yaw_rad / 2), 0, 0,
+                             std::sin(p.yaw_rad / 2)});
+  }
+
+  // feet and torso against the floor: explicit pairs with the rubber's friction
+  tinyxml2::XMLElement* contact = root->FirstChildElement("contact");
+  if (!contact) {
+    contact = doc.NewElement("contact");
+    root->InsertEndChild(contact);
+  }
+  for (const char* leg : {"AR", "BR", "CR", "CL", "BL", "AL"}) {
+    tinyxml2::XMLElement* pair = doc.NewElement("pair");
+    pair->SetAttribute("geom1", (std::string(leg) + "_foot").c_str());
+    pair->SetAttribute("geom2", "floor");
+    pair->SetAttribute("condim", 3);
+    pair->SetAttribute("friction",
+                       Fmt({w.tip_friction, w.tip_friction, 0.005, 0.0001, 0.0001}).c_str());
+    contact->InsertEndChild(pair);
+  }
+  tinyxml2::XMLElement* torso = doc.NewElement("pair");
+  torso->SetAttribute("geom1", "torso");
+  torso->SetAttribute("geom2", "floor");
+  torso->SetAttribute("condim", 3);
+  torso->SetAttribute("friction", Fmt({0.5, 0.5, 0.005, 0.0001, 0.0001}).c_str());
+  contact->InsertEndChild(torso);
+
+  // the stance keyframe of the whole world
+  keyframe = doc.NewElement("keyframe");
+  tinyxml2::XMLElement* key = doc.NewElement("key");
+  key->SetAttribute("name", "stance");
+  std::ostringstream os;
+  os.precision(9);
+  for (size_t i = 0; i < qpos.size(); ++i) os << (i ? " " : "") << qpos[i];
+  key->SetAttribute("qpos", os.str().c_str());
+  keyframe->InsertEndChild(key);
+  root->InsertEndChild(keyframe);
+
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  w.xml = printer.CStr();
+  return w;
+}
+
+std::unique_ptr<mjModel, ModelDeleter> CompileMjcf(const std::string& xml, const std::string& name) {
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(xml.size())) != 0) {
+    throw RunError("MuJoCo VFS: cannot create " + name);
+  }
+  int i = mj_findFileVFS(vfs.get(), name.c_str());
+  std::memcpy(vfs->filedata[i], xml.data(), xml.size());
+  char error[1024] = {0};
+  mjModel* m = mj_loadXML(name.c_str(), vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (!m) throw RunError(std::string("MuJoCo could not compile the world: ") + error);
+  return std::unique_ptr<mjModel, ModelDeleter>(m);
+}
+
+RobotIndex RobotIndex::Lookup(const mjModel* m) {
+  auto id = [&](int type, const std::string& name) {
+    int i = mj_name2id(m, type, name.c_str());
+    if (i < 0) throw RunError("model has no " + std::string(mju_type2Str(type)) + " '" + name + "'");
+    return i;
+  };
+  static const char* kLegs[6] = {"AR", "BR", "CR", "CL", "BL", "AL"};
+  static const char* kJoints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
+  RobotIndex r;
+  r.root_body = id(mjOBJ_BODY, "base_link");
+  int root_joint = id(mjOBJ_JOINT, "root");
+  r.root_qpos = m->jnt_qposadr[root_joint];
+  r.root_dof = m->jnt_dofadr[root_joint];
+  for (int l = 0; l < 6; ++l) {
+    for (int j = 0; j < 5; ++j) {
+      std::string base = std::string(kLegs[l]) + "_" + kJoints[j];
+      int k = l * 5 + j;
+      r.joint[k] = id(mjOBJ_JOINT, base + "_joint");
+      if (m->jnt_type[r.joint[k]] != mjJNT_HINGE) throw RunError(base + "_joint is not a hinge");
+      r.qpos[k] = m->jnt_qposadr[r.joint[k]];
+      r.dof[k] = m->jnt_dofadr[r.joint[k]];
+      r.actuator[k] = id(mjOBJ_ACTUATOR, base);
+      r.leg_bodies[l].push_back(id(mjOBJ_BODY, base));
+    }
+    r.tip_site[l] = id(mjOBJ_SITE, std::string(kLegs[l]) + "_tip");
+  }
+  r.camera = id(mjOBJ_CAMERA, "d435");
+  r.stance_key = id(mjOBJ_KEY, "stance");
+  return r;
+}
+
+Simulation::Simulation(const WorldSpec& world, const scenario::ServoConfig& servos)
+    : world_(world), model_(CompileMjcf(world.xml)), data_(mj_makeData(model_.get())),
+      index_(RobotIndex::Lookup(model_.get())), servos_(30, servos) {
+  const mjModel* m = model_.get();
+  for (int k = 0; k < 30; ++k) {
+    stance_.push_back(m->key_qpos[index_.stance_key * m->nq + index_.qpos[k]]);
+  }
+  for (const auto& o : world_.objects) {
+    int b = mj_name2id(m, mjOBJ_BODY, ("obj_" + o.spec.name).c_str());
+    if (b < 0) throw RunError("model has no body 'obj_" + o.spec.name + "'");
+    object_bodies_.push_back(b);
+  }
+  Reset(0);
+}
+
+void Simulation::Reset(uint64_t seed) {
+  mj_resetDataKeyframe(model_.get(), data_.get(), index_.stance_key);
+  mj_forward(model_.get(), data_.get());
+  servos_.Reset(stance_, Rng::Mix(seed, 0x5e2f0));
+}
+
+void Simulation::Step() {
+  mjData* d = data_.get();
+  for (int k = 0; k < 30; ++k) {
+    q_[k] = d->qpos[index_.qpos[k]];
+    qd_[k] = d->qvel[index_.dof[k]];
+  }
+  servos_.Update(q_.data(), qd_.data(), tau_.data());
+  for (int k = 0; k < 30; ++k) d->ctrl[index_.actuator[k]] = tau_[k];
+  mj_step(model_.get(), d);
+}
+
+std::array<double, 30> Simulation::JointPositions() const {
+  std::array<double, 30> q;
+  for (int k = 0; k < 30; ++k) q[k] = data_->qpos[index_.qpos[k]];
+  return q;
+}
+
+std::array<double, 30> Simulation::JointVelocities() const {
+  std::array<double, 30> v;
+  for (int k = 0; k < 30; ++k) v[k] = data_->qvel[index_.dof[k]];
+  return v;
+}
+
+std::array<double, 3> Simulation::ObjectPose(int i) const {
+  int b = object_bodies_.at(i);
+  const mjtNum* p = data_->xpos + 3 * b;
+  const mjtNum* q = data_->xquat + 4 * b;
+  double yaw = std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
+  return {p[0], p[1], yaw};
+}
+
+std::string Simulation::Warnings() const {
+  static const char* kNames[mjNWARNING] = {"inertia", "contactfull", "cnstrfull", "vgeomfull",
+                                           "badqpos", "badqvel", "badqacc", "badctrl"};
+  std::string out;
+  for (int i = 0; i < mjNWARNING; ++i) {
+    if (data_->warning[i].number > 0) {
+      out += (out.empty() ? "" : ", ") + std::string(kNames[i]) + " x" +
+             std::to_string(data_->warning[i].number);
+    }
+  }
+  return out;
+}
+
+bool Simulation::Diverged() const {
+  for (int i = 0; i < model_->nq; ++i) {
+    if (!std::isfinite(data_->qpos[i])) return true;
+  }
+  for (int i = 0; i < model_->nv; ++i) {
+    if (!std::isfinite(data_->qvel[i]) || std::abs(data_->qvel[i]) > 1e3) return true;
+  }
+  return false;
+}
+
+void CheckPlacement(const scenario::Scenario& s, const Simulation& sim) {
+  const mjModel* m = sim.model();
+  // contacts at the stance keyframe, before any step
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m));
+  mj_resetDataKeyframe(m, d.get(), sim.robot().stance_key);
+  mj_forward(m, d.get());
+  const auto& objs = sim.object_bodies();
+  auto object_of = [&](int body) {
+    for (size_t i = 0; i < objs.size(); ++i) {
+      if (objs[i] == body) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    if (con.dist > -1e-3) continue;  // touching within a millimetre is not an overlap
+    int b1 = m->geom_bodyid[con.geom1], b2 = m->geom_bodyid[con.geom2];
+    int o1 = object_of(b1), o2 = object_of(b2);
+    if (o1 < 0 && o2 < 0) continue;
+    int o = o1 >= 0 ? o1 : o2;
+    int other = o1 >= 0 ? b2 : b1;
+    std::string key = "objects[" + std::to_string(o) + "].position_mm";
+    if (object_of(other) >= 0) {
+      throw InputError(s.file, key, "object '" + s.objects[o].name + "' overlaps object '" +
+                                        s.objects[object_of(other)].name + "'");
+    }
+    if (m->body_rootid[other] == sim.robot().root_body) {
+      throw InputError(s.file, key, "object '" + s.objects[o].name + "' overlaps the robot (" +
+                                        mj_id2name(m, mjOBJ_BODY, other) + ") at stance");
+    }
+  }
+}
+
+}  // namespace legi::sim
