@@ -83,10 +83,12 @@ def stance_angles(leg):
   """Joint angles that put the tip at its stance position with the tarsus vertical."""
   mx, my, myaw = mount(leg)
   tx, ty = STANCE_TIPS[leg]
-  dx, dy = tx - mx, ty - my
+  # the coxat (yaw) axis sits COXA_LEN out along the mount direction
+  ax, ay = mx + COXA_LEN * math.cos(myaw), my + COXA_LEN * math.sin(myaw)
+  dx, dy = tx - ax, ty - ay
   coxat = math.atan2(dy, dx) - myaw
   coxat = math.atan2(math.sin(coxat), math.cos(coxat))
-  r = math.hypot(dx, dy) - COXA_LEN - COXAT_LEN        # femur axis to tarsus axis, horizontal
+  r = math.hypot(dx, dy) - COXAT_LEN                   # femur axis to tarsus axis, horizontal
   # tarsus axis relative to the femur axis: the tip centre sits TIP_RADIUS above the floor and
   # the vertical tarsus puts its axis TARSUS_LEN above the tip
   z = (TIP_RADIUS + TARSUS_LEN) - COXA_HEIGHT

@@ -1,0 +1,162 @@
+// The scenario spec: every shipped scenario parses; malformed ones are rejected with one line
+// that names the file and the key.
+#include "legi/scenario/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "legi/common/error.h"
+#include "legi/scenario/robot_config.h"
+#include "test_util.h"
+
+namespace legi::scenario {
+namespace {
+
+const char* kGood = R"(name: t
+seed: 3
+trials: 4
+surface: marble
+objects:
+  - name: box
+    shape: box
+    size_mm: [300, 224, 115]
+    mass_kg: 0.39
+    position_mm: [360, -30]
+expect: {outcome: cleared, min_success_rate: 0.5}
+)";
+
+class ScenarioFile : public ::testing::Test {
+ protected:
+  std::string Write(const std::string& text) {
+    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    for (char& c : name) c = c == '/' ? '_' : c;
+    path_ = ::testing::TempDir() + "/scenario_" + name + ".yaml";
+    std::ofstream(path_) << text;
+    return path_;
+  }
+  // the error's message for a scenario text, "" when it parses
+  std::string Error(const std::string& text) {
+    try {
+      LoadScenario(Write(text));
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path_);
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line";
+      return e.what();
+    }
+    return "";
+  }
+  std::string path_;
+};
+
+TEST_F(ScenarioFile, GoodFileGivesSiUnits) {
+  Scenario s = LoadScenario(Write(kGood));
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.seed, 3u);
+  EXPECT_EQ(s.trials, 4);
+  EXPECT_EQ(s.surface, "marble");
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.objects[0].x_m, 0.36);
+  EXPECT_DOUBLE_EQ(s.objects[0].y_m, -0.03);
+  EXPECT_DOUBLE_EQ(s.objects[0].HalfY(), 0.15);  // L along the robot's y at yaw 0
+  EXPECT_DOUBLE_EQ(s.objects[0].HalfX(), 0.112);
+  EXPECT_DOUBLE_EQ(s.objects[0].Height(), 0.115);
+  EXPECT_EQ(s.expect.outcome, "cleared");
+  EXPECT_DOUBLE_EQ(s.expect.min_success_rate, 0.5);
+}
+
+struct Bad {
+  const char* what;
+  std::string from, to;  // replace in kGood
+  const char* key;       // expected in the message
+};
+
+void PrintTo(const Bad& b, std::ostream* os) { *os << b.what; }
+
+class Malformed : public ScenarioFile, public ::testing::WithParamInterface<Bad> {};
+
+TEST_P(Malformed, RejectedNamingTheKey) {
+  const Bad& b = GetParam();
+  std::string text = kGood;
+  size_t at = text.find(b.from);
+  ASSERT_NE(at, std::string::npos) << b.from;
+  text.replace(at, b.from.size(), b.to);
+  std::string err = Error(text);
+  ASSERT_FALSE(err.empty()) << b.what << " was accepted";
+  EXPECT_NE(err.find(b.key), std::string::npos) << err;
+  EXPECT_NE(err.find(path_), std::string::npos) << err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenario, Malformed,
+    ::testing::Values(
+        Bad{"unknown key", "seed: 3", "seed: 3\ncolour: red", "colour: unknown key"},
+        Bad{"unknown nested key", "mass_kg: 0.39", "mass_kg: 0.39\n    colour: red",
+            "objects[0].colour: unknown key"},
+        Bad{"wrong type", "trials: 4", "trials: many", "trials: expected an integer"},
+        Bad{"negative mass", "mass_kg: 0.39", "mass_kg: -1", "objects[0].mass_kg: must be positive"},
+        Bad{"zero size", "[300, 224, 115]", "[300, 0, 115]", "objects[0].size_mm[1]"},
+        Bad{"wrong size count", "[300, 224, 115]", "[300, 224]", "objects[0].size_mm"},
+        Bad{"unknown shape", "shape: box", "shape: cone", "objects[0].shape"},
+        Bad{"missing name", "name: t\n", "", "name: missing"},
+        Bad{"missing mass", "    mass_kg: 0.39\n", "", "objects[0].mass_kg: missing"},
+        Bad{"bad outcome", "outcome: cleared", "outcome: won", "expect.outcome"},
+        Bad{"rate above 1", "min_success_rate: 0.5", "min_success_rate: 2",
+            "expect.min_success_rate"},
+        Bad{"negative seed", "seed: 3", "seed: -3", "seed"},
+        Bad{"zero trials", "trials: 4", "trials: 0", "trials"},
+        Bad{"bad leg", "surface: marble", "surface: marble\nleg: BR", "leg"},
+        Bad{"position not a pair", "[360, -30]", "[360]", "objects[0].position_mm"},
+        Bad{"lying box", "mass_kg: 0.39", "mass_kg: 0.39\n    lying: true", "objects[0].lying"},
+        Bad{"duplicate object", "expect:",
+            "  - {name: box, shape: sphere, size_mm: [50], mass_kg: 1, position_mm: [0, 500]}\n"
+            "expect:",
+            "objects[1].name"},
+        Bad{"yaml syntax", "seed: 3", "seed: [3", "line"},
+        Bad{"not finite", "mass_kg: 0.39", "mass_kg: .nan", "objects[0].mass_kg"}),
+    [](const ::testing::TestParamInfo<Bad>& i) {
+      std::string n = i.param.what;
+      for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return n;
+    });
+
+TEST(ScenarioFiles, MissingFileNamesIt) {
+  try {
+    LoadScenario("/nonexistent/x.yaml");
+    FAIL() << "accepted a missing file";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "/nonexistent/x.yaml");
+  }
+}
+
+TEST(ScenarioFiles, EveryShippedScenarioParses) {
+  std::vector<std::string> files = ScenarioFiles(test::Source("scenarios"));
+  ASSERT_GE(files.size(), 5u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f);
+    Scenario s = LoadScenario(f);
+    EXPECT_FALSE(s.name.empty());
+    EXPECT_EQ(std::filesystem::path(f).stem().string(), s.name) << "file named after scenario";
+  }
+}
+
+TEST(Surfaces, ShippedFileOrdersFrictionAsThePaper) {
+  auto s = LoadSurfaces(test::Source("models/surfaces.yaml"));
+  ASSERT_TRUE(s.count("carpet") && s.count("concrete") && s.count("marble"));
+  EXPECT_LT(s["marble"].object_friction, s["concrete"].object_friction);
+  EXPECT_LT(s["concrete"].object_friction, s["carpet"].object_friction);
+  for (const auto& kv : s) EXPECT_FALSE(kv.second.source.empty()) << kv.first;
+}
+
+TEST(ServoConfig, ShippedFileAndEffortScale) {
+  ServoConfig c = LoadServoConfig(test::Source("models/weaver/servos.yaml"));
+  EXPECT_EQ(c.effort_mapping, "present_load");
+  // the paper's threshold and shutdown on the MX-106 load scale (ROBOT.md)
+  EXPECT_NEAR(c.TorqueFromEffort(3200), 5.84, 0.01);
+  EXPECT_NEAR(c.TorqueFromEffort(3500), 6.39, 0.01);
+  EXPECT_NEAR(c.EffortFromTorque(c.stall_torque_nm), 4603, 1e-9);
+}
+
+}  // namespace
+}  // namespace legi::scenario

@@ -1,0 +1,162 @@
+// The simulated servo: effort that follows its torque, peak hold, latency, shutdown.
+#include "legi/sim/servo.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "legi/scenario/robot_config.h"
+#include "legi/sim/world.h"
+#include "test_util.h"
+
+namespace legi::sim {
+namespace {
+
+// a horizontal arm on a vertical hinge; a radial plate at 0.4 rad stops it at about 0.26 rad
+const char* kArmAgainstWall = R"(
+<mujoco>
+  <option timestep="0.001" gravity="0 0 0"/>
+  <worldbody>
+    <geom name="wall" type="box" pos="0.15658 0.06620 0" size="0.05 0.005 0.05" euler="0 0 0.4"/>
+    <body name="arm">
+      <joint name="hinge" type="hinge" axis="0 0 1" armature="0.02" damping="0.05"/>
+      <geom type="capsule" fromto="0 0 0 0.2 0 0" size="0.01" mass="0.2"/>
+    </body>
+  </worldbody>
+  <actuator><motor joint="hinge" ctrlrange="-8.4 8.4" ctrllimited="true"/></actuator>
+</mujoco>)";
+
+class ArmAgainstWall : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    model_ = CompileMjcf(kArmAgainstWall, "arm.xml");
+    data_.reset(mj_makeData(model_.get()));
+    config_ = scenario::LoadServoConfig(test::Source("models/weaver/servos.yaml"));
+    servo_ = ServoBank(1, config_);
+    servo_.Reset({0.0}, 42);
+  }
+  // run for `seconds` with the 100 Hz bus; returns the last reading and the last true torque
+  void Run(double seconds) {
+    int steps = static_cast<int>(seconds / model_->opt.timestep);
+    for (int i = 0; i < steps; ++i) {
+      if (i % 10 == 0) servo_.BusCycle();
+      double q = data_->qpos[0], qd = data_->qvel[0], tau = 0;
+      servo_.Update(&q, &qd, &tau);
+      data_->ctrl[0] = tau;
+      torque_ = tau;
+      mj_step(model_.get(), data_.get());
+    }
+  }
+  std::unique_ptr<mjModel, ModelDeleter> model_;
+  std::unique_ptr<mjData, DataDeleter> data_;
+  scenario::ServoConfig config_;
+  ServoBank servo_;
+  double torque_ = 0;
+};
+
+TEST_F(ArmAgainstWall, EffortRisesWithTorqueThenShutsDownAt3500) {
+  // bring the arm to the wall slowly (a step would saturate the motor on the way)
+  for (double goal = 0.0; goal < 0.25; goal += 0.005) {
+    servo_.SetGoal(0, goal);
+    Run(0.01);
+  }
+  Run(0.5);
+  ASSERT_FALSE(servo_.shutdown(0));
+  double last_reading = 0;
+  bool tripped = false;
+  for (double goal = 0.27; goal < 0.5; goal += 0.01) {
+    servo_.SetGoal(0, goal);
+    Run(0.3);
+    if (servo_.shutdown(0)) {
+      tripped = true;
+      // it tripped because the torque needed passed the shutdown level
+      EXPECT_GE(config_.kp_nm_per_rad * (goal - data_->qpos[0]),
+                config_.TorqueFromEffort(config_.shutdown_effort) - 0.1);
+      break;
+    }
+    // pressed against the wall, at rest: the reading is the torque on the paper's scale
+    ASSERT_LT(data_->qpos[0], goal - 0.005) << "the arm rests on the wall";
+    ASSERT_NEAR(data_->qvel[0], 0.0, 1e-3);
+    double expected = config_.EffortFromTorque(torque_);
+    double tolerance = config_.effort_quantum * (0.5 + 5 * config_.effort_noise_counts);
+    EXPECT_NEAR(servo_.reading(0), expected, tolerance) << "goal " << goal;
+    EXPECT_GT(servo_.reading(0), last_reading) << "goal " << goal;
+    EXPECT_LT(std::abs(servo_.reading(0)), config_.shutdown_effort);
+    last_reading = servo_.reading(0);
+  }
+  ASSERT_TRUE(tripped) << "never reached the shutdown";
+  EXPECT_GT(last_reading, 3000);
+  // torque off: the servo no longer pushes, and stays off until reset
+  Run(0.5);
+  EXPECT_TRUE(servo_.shutdown(0));
+  EXPECT_DOUBLE_EQ(torque_, 0.0);
+  EXPECT_NEAR(servo_.reading(0), 0.0, config_.effort_quantum * 10);
+  servo_.Reset({data_->qpos[0]}, 42);
+  EXPECT_FALSE(servo_.shutdown(0));
+}
+
+TEST(ServoBank, PeakHoldAndOneCycleLatency) {
+  scenario::ServoConfig c;
+  c.effort_noise_counts = 0;
+  c.kp_nm_per_rad = 80;
+  c.shutdown_effort = 1e9;
+  ServoBank s(1, c);
+  s.Reset({0.0}, 1);
+  double q = 0, qd = 0, tau = 0;
+  // cycle 1: a single 1-step spike among zero-torque steps
+  s.SetGoal(0, 0.0);
+  for (int i = 0; i < 4; ++i) s.Update(&q, &qd, &tau);
+  s.SetGoal(0, 0.05);  // 4 N m for one step
+  s.Update(&q, &qd, &tau);
+  double spike = c.EffortFromTorque(tau);
+  s.SetGoal(0, 0.0);
+  for (int i = 0; i < 5; ++i) s.Update(&q, &qd, &tau);
+  s.BusCycle();
+  EXPECT_DOUBLE_EQ(s.reading(0), 0.0) << "one cycle late: nothing yet";
+  for (int i = 0; i < 10; ++i) s.Update(&q, &qd, &tau);
+  s.BusCycle();
+  EXPECT_NEAR(s.reading(0), spike, c.effort_quantum) << "the spike was held, not missed";
+  EXPECT_NEAR(s.peak_abs_effort(0), spike, 1e-9);
+}
+
+TEST(ServoBank, TorqueSpeedLine) {
+  scenario::ServoConfig c;
+  c.shutdown_effort = 1e9;
+  ServoBank s(1, c);
+  s.Reset({0.0}, 1);
+  s.SetGoal(0, 10.0);  // full duty
+  double q = 0, tau = 0;
+  double qd = 0;
+  s.Update(&q, &qd, &tau);
+  EXPECT_NEAR(tau, c.stall_torque_nm, 1e-9) << "stall torque at rest";
+  qd = c.no_load_speed_rad_s;
+  s.Update(&q, &qd, &tau);
+  EXPECT_NEAR(tau, 0.0, 1e-9) << "no torque left at the no-load speed";
+  qd = c.no_load_speed_rad_s / 2;
+  s.Update(&q, &qd, &tau);
+  EXPECT_NEAR(tau, c.stall_torque_nm / 2, 1e-9);
+}
+
+TEST(ServoBank, SameSeedSameReadings) {
+  scenario::ServoConfig c;
+  auto readings = [&](uint64_t seed) {
+    ServoBank s(3, c);
+    s.Reset({0, 0, 0}, seed);
+    std::vector<double> out;
+    double q[3] = {0, 0, 0}, qd[3] = {0, 0, 0}, tau[3];
+    for (int k = 0; k < 3; ++k) s.SetGoal(k, 0.01 * (k + 1));
+    for (int i = 0; i < 50; ++i) {
+      s.Update(q, qd, tau);
+      if (i % 10 == 9) {
+        s.BusCycle();
+        for (int k = 0; k < 3; ++k) out.push_back(s.reading(k));
+      }
+    }
+    return out;
+  };
+  EXPECT_EQ(readings(5), readings(5));
+  EXPECT_NE(readings(5), readings(6));
+}
+
+}  // namespace
+}  // namespace legi::sim

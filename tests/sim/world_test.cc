@@ -1,0 +1,129 @@
+// The world builder: scenarios to MuJoCo worlds, randomisation, placement checks, surfaces.
+#include "legi/sim/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "legi/common/error.h"
+#include "test_util.h"
+
+namespace legi::sim {
+namespace {
+
+scenario::ServoConfig Servos() { return scenario::LoadServoConfig(ModelFiles::Default().servos); }
+
+TEST(World, EveryShippedScenarioBuilds) {
+  for (const auto& f : scenario::ScenarioFiles(test::Source("scenarios"))) {
+    SCOPED_TRACE(f);
+    scenario::Scenario s = scenario::LoadScenario(f);
+    for (int trial = 0; trial < 3; ++trial) {
+      Rng rng(s.seed + trial);
+      WorldSpec w = BuildWorld(s, ModelFiles::Default(), rng);
+      Simulation sim(w, Servos());
+      EXPECT_NO_THROW(CheckPlacement(s, sim));
+      ASSERT_EQ(sim.object_bodies().size(), s.objects.size());
+      for (size_t i = 0; i < s.objects.size(); ++i) {
+        int b = sim.object_bodies()[i];
+        EXPECT_NEAR(sim.model()->body_mass[b], s.objects[i].mass_kg, 1e-9);
+        for (int k = 0; k < 3; ++k) EXPECT_GT(sim.model()->body_inertia[3 * b + k], 0);
+        // placed within the randomisation of the nominal position
+        auto p = sim.ObjectPose(static_cast<int>(i));
+        EXPECT_LE(std::abs(p[0] - s.objects[i].x_m), s.randomize.position_m + 1e-9);
+        EXPECT_LE(std::abs(p[1] - s.objects[i].y_m), s.randomize.position_m + 1e-9);
+      }
+    }
+  }
+}
+
+scenario::Scenario OneBox(double x, double y, const std::string& surface = "carpet") {
+  scenario::Scenario s;
+  s.file = "box.yaml";
+  s.name = "box";
+  s.surface = surface;
+  scenario::Object o;
+  o.name = "box";
+  o.shape = scenario::Shape::kBox;
+  o.size_m = {0.3, 0.224, 0.115};
+  o.mass_kg = 0.39;
+  o.x_m = x;
+  o.y_m = y;
+  s.objects.push_back(o);
+  return s;
+}
+
+TEST(World, SameSeedSameWorldOtherSeedOther) {
+  scenario::Scenario s = OneBox(0.36, -0.03);
+  s.randomize.position_m = 0.01;
+  s.randomize.yaw_rad = 0.1;
+  s.randomize.friction_frac = 0.1;
+  Rng a(3), b(3), c(4);
+  EXPECT_EQ(BuildWorld(s, ModelFiles::Default(), a).xml, BuildWorld(s, ModelFiles::Default(), b).xml);
+  Rng a2(3);
+  EXPECT_NE(BuildWorld(s, ModelFiles::Default(), a2).xml, BuildWorld(s, ModelFiles::Default(), c).xml);
+}
+
+TEST(World, ObjectOverlappingTheRobotIsRejected) {
+  scenario::Scenario s = OneBox(0.2, -0.3);  // on the right front leg
+  Rng rng(1);
+  Simulation sim(BuildWorld(s, ModelFiles::Default(), rng), Servos());
+  try {
+    CheckPlacement(s, sim);
+    FAIL() << "accepted a box inside the robot";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "box.yaml");
+    EXPECT_EQ(e.key(), "objects[0].position_mm");
+    EXPECT_NE(std::string(e.what()).find("overlaps the robot"), std::string::npos) << e.what();
+  }
+}
+
+TEST(World, UnknownSurfaceIsRejected) {
+  scenario::Scenario s = OneBox(0.36, -0.03, "ice");
+  Rng rng(1);
+  try {
+    BuildWorld(s, ModelFiles::Default(), rng);
+    FAIL() << "accepted surface 'ice'";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "surface");
+  }
+}
+
+// the box's sliding distance under the same horizontal push, robot standing behind
+double SlideUnderPush(const std::string& surface) {
+  scenario::Scenario s = OneBox(0.9, 0.0, surface);
+  Rng rng(1);
+  Simulation sim(BuildWorld(s, ModelFiles::Default(), rng), Servos());
+  sim.Reset(1);
+  int b = sim.object_bodies()[0];
+  for (int i = 0; i < 300; ++i) sim.Step();  // settle
+  auto p0 = sim.ObjectPose(0);
+  for (int i = 0; i < 500; ++i) {
+    // 3.5 N along +x for 0.5 s: above the box's friction on every surface (0.39 kg, mu <= 0.8)
+    sim.mutable_data()->xfrc_applied[6 * b + 0] = 3.5;
+    sim.Step();
+  }
+  sim.mutable_data()->xfrc_applied[6 * b + 0] = 0;
+  for (int i = 0; i < 1500; ++i) sim.Step();  // coast to rest
+  auto p1 = sim.ObjectPose(0);
+  return p1[0] - p0[0];
+}
+
+TEST(World, SurfacesChangeSliding) {
+  double carpet = SlideUnderPush("carpet");
+  double concrete = SlideUnderPush("concrete");
+  double marble = SlideUnderPush("marble");
+  EXPECT_GT(carpet, 0.005) << "the push moves the box on carpet";
+  EXPECT_GT(concrete, carpet * 1.2);
+  EXPECT_GT(marble, concrete * 1.2);
+  // Coulomb: a = F/m - mu g while pushed, then -mu g; distance ~ (F/m - mu g) t^2 / 2 * F/(mu m g)
+  auto coulomb = [](double mu) {
+    double m = 0.39, f = 3.5, g = 9.81, t = 0.5;
+    double a = f / m - mu * g, v = a * t;
+    return a * t * t / 2 + v * v / (2 * mu * g);
+  };
+  EXPECT_NEAR(marble, coulomb(0.25), 0.3 * coulomb(0.25));
+  EXPECT_NEAR(carpet, coulomb(0.7), 0.3 * coulomb(0.7));
+}
+
+}  // namespace
+}  // namespace legi::sim
