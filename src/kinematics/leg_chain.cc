@@ -74,54 +74,69 @@ struct Attempt {
   int iterations;
 };
 
-// one damped least squares descent; the direction task is used when dir is given
+// task error at q: position (3) then weighted direction (3, when dir is given)
+struct TaskState {
+  LegFrames frames;
+  Eigen::Vector3d ep, ed, axis;
+  double pos_err = 0, dir_err = 0, cost = 0;
+};
+
+TaskState Evaluate(const LegChain& chain, const Eigen::Vector3d& target, const Eigen::Vector3d* dir,
+                   const LegVector& q, const IkOptions& o) {
+  TaskState s;
+  s.frames = chain.Frames(q);
+  s.ep = target - s.frames.tip.translation();
+  s.axis = s.frames.tip.linear().col(0);
+  s.ed.setZero();
+  s.pos_err = s.ep.norm();
+  if (dir) {
+    s.ed = s.axis.cross(*dir);
+    s.dir_err = std::atan2(s.ed.norm(), s.axis.dot(*dir));
+  }
+  double wd = o.direction_weight * s.dir_err;
+  s.cost = s.ep.squaredNorm() + wd * wd;
+  return s;
+}
+
+bool Done(const TaskState& s, const Eigen::Vector3d* dir, const IkOptions& o) {
+  return s.pos_err < o.position_tolerance_m && (!dir || s.dir_err < o.direction_tolerance_rad);
+}
+
+// one damped least squares descent (Levenberg-Marquardt damping schedule: the damping shrinks
+// while steps reduce the error and grows when one does not); the direction task is used when
+// dir is given
+template <int kRows>
 Attempt Descend(const LegChain& chain, const Eigen::Vector3d& target, const Eigen::Vector3d* dir,
                 const LegVector& seed, const IkOptions& o) {
+  using TaskJac = Eigen::Matrix<double, kRows, kLegJoints>;
+  using TaskVec = Eigen::Matrix<double, kRows, 1>;
+  using TaskMat = Eigen::Matrix<double, kRows, kRows>;
+  using JointMat = Eigen::Matrix<double, kLegJoints, kLegJoints>;
   const LegVector lo = chain.Lower(), hi = chain.Upper();
   LegVector q = chain.Clamp(seed);
-  Attempt best{q, 1e9, 1e9, 0};
-  double best_cost = 1e18;
-  for (int it = 0; it <= o.max_iterations; ++it) {
-    // task error at q
-    LegFrames f = chain.Frames(q);
-    Eigen::Vector3d ep = target - f.tip.translation();
-    Eigen::Vector3d axis = f.tip.linear().col(0);
-    Eigen::Vector3d ed = Eigen::Vector3d::Zero();
-    double dir_err = 0;
-    if (dir) {
-      ed = axis.cross(*dir);
-      dir_err = std::atan2(ed.norm(), axis.dot(*dir));
-    }
-    double cost = ep.squaredNorm() + (o.direction_weight * dir_err) * (o.direction_weight * dir_err);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = {q, ep.norm(), dir_err, it};
-    }
-    if (ep.norm() < o.position_tolerance_m && (!dir || dir_err < o.direction_tolerance_rad)) break;
-    if (it == o.max_iterations) break;
-
+  TaskState s = Evaluate(chain, target, dir, q, o);
+  double lambda = o.damping;
+  const double lambda_min = 1e-3 * o.damping, lambda_max = 1e3 * o.damping;
+  int it = 0;
+  for (; it < o.max_iterations && !Done(s, dir, o); ++it) {
     // stacked task Jacobian: position rows, then the direction rows (rotation about the
     // tarsus axis itself does not change its direction, so it is projected out)
     Eigen::Matrix<double, 6, kLegJoints> j6 = chain.Jacobian(q);
-    Eigen::Matrix<double, 6, kLegJoints> jt;
-    Eigen::Matrix<double, 6, 1> e;
-    int rows = 3;
-    jt.topRows<3>() = j6.topRows<3>();
-    e.head<3>() = ep;
-    if (dir) {
-      Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - axis * axis.transpose();
-      jt.bottomRows<3>() = o.direction_weight * proj * j6.bottomRows<3>();
-      e.tail<3>() = o.direction_weight * ed;
-      rows = 6;
+    TaskJac j;
+    TaskVec e;
+    j.template topRows<3>() = j6.topRows<3>();
+    e.template head<3>() = s.ep;
+    if constexpr (kRows == 6) {
+      Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - s.axis * s.axis.transpose();
+      j.template bottomRows<3>() = o.direction_weight * proj * j6.bottomRows<3>();
+      e.template tail<3>() = o.direction_weight * s.ed;
     }
-    Eigen::MatrixXd j = jt.topRows(rows);
-    Eigen::VectorXd err = e.head(rows);
 
     // damped least squares step
-    Eigen::MatrixXd jjt = j * j.transpose();
-    jjt.diagonal().array() += o.damping * o.damping;
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(jjt);
-    LegVector dq = j.transpose() * ldlt.solve(err);
+    TaskMat jjt = j * j.transpose();
+    jjt.diagonal().array() += lambda * lambda;
+    Eigen::LDLT<TaskMat> ldlt(jjt);
+    LegVector dq = j.transpose() * ldlt.solve(e);
 
     // joint-limit avoidance in the null space: push away from limits within the margin
     LegVector grad = LegVector::Zero();
@@ -131,17 +146,53 @@ Attempt Descend(const LegChain& chain, const Eigen::Vector3d& target, const Eige
       if (to_hi < o.limit_margin_rad) grad[i] = -(o.limit_margin_rad - to_hi);
     }
     if (grad.squaredNorm() > 0) {
-      Eigen::Matrix<double, kLegJoints, kLegJoints> jpinv_j =
-          j.transpose() * ldlt.solve(j);
-      dq += (Eigen::Matrix<double, kLegJoints, kLegJoints>::Identity() - jpinv_j) * grad;
+      JointMat jpinv_j = j.transpose() * ldlt.solve(j);
+      dq += (JointMat::Identity() - jpinv_j) * grad;
     }
 
-    // bounded step, inside the limits
+    // bounded step, inside the limits; kept only when it lowers the error
     double m = dq.cwiseAbs().maxCoeff();
     if (m > o.max_step_rad) dq *= o.max_step_rad / m;
-    q = chain.Clamp(q + dq);
+    LegVector qn = chain.Clamp(q + dq);
+    TaskState sn = Evaluate(chain, target, dir, qn, o);
+    if (sn.cost < s.cost) {
+      q = qn;
+      s = sn;
+      lambda = std::max(lambda_min, 0.5 * lambda);
+    } else {
+      lambda = std::min(lambda_max, 4 * lambda);
+      if (lambda >= lambda_max) { ++it; break; }
+    }
   }
-  return best;
+  return {q, s.pos_err, dir ? s.dir_err : 0.0, it};
+}
+
+Attempt DescendTask(const LegChain& chain, const Eigen::Vector3d& target,
+                    const Eigen::Vector3d* dir, const LegVector& seed, const IkOptions& o) {
+  return dir ? Descend<6>(chain, target, dir, seed, o) : Descend<3>(chain, target, dir, seed, o);
+}
+
+// position first, then direction: is a better than b
+bool Better(const Attempt& a, const Attempt& b, bool use_dir, const IkOptions& o) {
+  bool a_ok = a.pos_err < o.position_tolerance_m, b_ok = b.pos_err < o.position_tolerance_m;
+  if (a_ok != b_ok) return a_ok;
+  if (a_ok && use_dir) return a.dir_err < b.dir_err;
+  return a.pos_err + 1e-9 < b.pos_err;
+}
+
+// restart seeds spread over the joint ranges (deterministic)
+const std::vector<LegVector>& RestartFractions() {
+  static const std::vector<LegVector> kSeeds = [] {
+    std::vector<LegVector> v;
+    // fractions of each joint's range
+    const double f[][5] = {{0.5, 0.5, 0.7, 0.5, 0.5}, {0.5, 0.5, 0.3, 0.8, 0.3},
+                           {0.5, 0.5, 0.8, 0.2, 0.7}, {0.5, 0.2, 0.5, 0.5, 0.5},
+                           {0.5, 0.8, 0.5, 0.5, 0.5}, {0.3, 0.5, 0.2, 0.3, 0.8},
+                           {0.7, 0.5, 0.2, 0.3, 0.2}, {0.5, 0.5, 0.9, 0.9, 0.5}};
+    for (const auto& r : f) v.push_back((LegVector() << r[0], r[1], r[2], r[3], r[4]).finished());
+    return v;
+  }();
+  return kSeeds;
 }
 
 }  // namespace
@@ -151,26 +202,42 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const IkOptions& options) {
   Eigen::Vector3d dir;
   if (target_direction) dir = target_direction->normalized();
-  // position and direction together; if the position cannot be reached that way, position
-  // alone (position first, orientation when reachable)
-  Attempt a = Descend(chain, target_position, target_direction ? &dir : nullptr, seed, options);
-  int iterations = a.iterations;
-  if (target_direction && a.pos_err > options.position_tolerance_m) {
-    Attempt b = Descend(chain, target_position, nullptr, a.q, options);
-    iterations += b.iterations;
-    if (b.pos_err + 1e-6 < a.pos_err) {
-      Eigen::Vector3d axis = chain.TipPose(b.q).linear().col(0);
-      b.dir_err = std::atan2(axis.cross(dir).norm(), axis.dot(dir));
-      a = b;
+  const Eigen::Vector3d* d = target_direction ? &dir : nullptr;
+  const LegVector lo = chain.Lower(), range = chain.Upper() - chain.Lower();
+  // one try: position and direction together; if the position cannot be reached that way,
+  // position alone (position first, orientation when reachable)
+  int iterations = 0;
+  auto attempt = [&](const LegVector& from) {
+    Attempt a = DescendTask(chain, target_position, d, from, options);
+    iterations += a.iterations;
+    if (d && a.pos_err > options.position_tolerance_m) {
+      Attempt b = DescendTask(chain, target_position, nullptr, a.q, options);
+      iterations += b.iterations;
+      if (b.pos_err + 1e-6 < a.pos_err) {
+        Eigen::Vector3d axis = chain.TipPose(b.q).linear().col(0);
+        b.dir_err = std::atan2(axis.cross(dir).norm(), axis.dot(dir));
+        a = b;
+      }
     }
+    return a;
+  };
+  auto done = [&](const Attempt& a) {
+    return a.pos_err < options.position_tolerance_m &&
+           (!d || a.dir_err < options.direction_tolerance_rad);
+  };
+  // from the seed, then from restart seeds until one converges
+  Attempt best = attempt(seed);
+  for (size_t k = 0; k < RestartFractions().size() && !done(best); ++k) {
+    LegVector from = lo + range.cwiseProduct(RestartFractions()[k]);
+    Attempt a = attempt(from);
+    if (Better(a, best, d != nullptr, options)) best = a;
   }
   IkResult r;
-  r.q = a.q;
-  r.position_error_m = a.pos_err;
-  r.direction_error_rad = target_direction ? a.dir_err : 0.0;
+  r.q = best.q;
+  r.position_error_m = best.pos_err;
+  r.direction_error_rad = d ? best.dir_err : 0.0;
   r.iterations = iterations;
-  r.converged = a.pos_err < options.position_tolerance_m &&
-                (!target_direction || r.direction_error_rad < options.direction_tolerance_rad);
+  r.converged = done(best);
   return r;
 }
 

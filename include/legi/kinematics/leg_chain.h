@@ -79,6 +79,10 @@ struct IkResult {
 };
 
 // Damped least squares IK from a seed, with joint-limit avoidance in the null space of the task.
+// The damping follows a Levenberg-Marquardt schedule (starts at options.damping, shrinks while
+// steps lower the error, grows when they do not); when the seed does not converge, a fixed set
+// of restart seeds spread over the joint ranges is tried and the best result kept (position
+// first, then direction); `iterations` counts all of them. Deterministic.
 // Outside the workspace it returns the closest configuration it found (never throws) and
 // reports the error: the trajectory's behaviour is followed as closely as the leg can.
 IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,

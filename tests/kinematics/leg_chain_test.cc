@@ -1,0 +1,241 @@
+// Tests of the URDF leg chains: loading, Jacobians, and IK over the workspace.
+#include "legi/kinematics/leg_chain.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "legi/common/error.h"
+#include "test_util.h"
+
+namespace legi::kinematics {
+namespace {
+
+const RobotKinematics& Weaver() {
+  static const RobotKinematics kin =
+      RobotKinematics::FromUrdf(test::Source("models/weaver/weaver.urdf"));
+  return kin;
+}
+
+// the stance configuration of leg i (models/weaver/weaver.xml keyframe "stance")
+LegVector StanceSeed(int leg) {
+  const double coxat[6] = {-0.636508, 0, 0.636508, -0.636508, 0, 0.636508};
+  LegVector q;
+  if (leg == 1 || leg == 4) {
+    q << 0, 0, 0.75182, -1.91942, -0.403196;
+  } else {
+    q << 0, coxat[leg], 0.778886, -1.99955, -0.350128;
+  }
+  return q;
+}
+
+LegVector RandomConfig(const LegChain& chain, std::mt19937& rng) {
+  LegVector q;
+  for (int i = 0; i < kLegJoints; ++i) {
+    q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower,
+                                                  chain.joints()[i].upper)(rng);
+  }
+  return q;
+}
+
+bool WithinLimits(const LegChain& chain, const LegVector& q) {
+  return (q.array() >= chain.Lower().array()).all() && (q.array() <= chain.Upper().array()).all();
+}
+
+double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+TEST(LegChainTest, LoadsSixLegsOfFiveJointsInOrder) {
+  const RobotKinematics& kin = Weaver();
+  const char* legs[6] = {"AR", "BR", "CR", "CL", "BL", "AL"};
+  const char* joints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    EXPECT_EQ(chain.leg(), legs[l]);
+    EXPECT_EQ(kin.LegIndex(legs[l]), l);
+    ASSERT_EQ(chain.joints().size(), 5u);
+    for (int j = 0; j < 5; ++j) {
+      EXPECT_EQ(chain.joints()[j].name, std::string(legs[l]) + "_" + joints[j] + "_joint");
+      EXPECT_LT(chain.joints()[j].lower, chain.joints()[j].upper);
+      EXPECT_NEAR(chain.joints()[j].axis.norm(), 1.0, 1e-12);
+    }
+  }
+  EXPECT_EQ(kin.LegIndex("XX"), -1);
+  EXPECT_GT(kin.total_mass_kg(), 0.0);
+}
+
+TEST(LegChainTest, MissingUrdfThrowsInputErrorNamingTheFile) {
+  try {
+    RobotKinematics::FromUrdf("/nonexistent/robot.urdf");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.urdf"), std::string::npos);
+  }
+}
+
+TEST(LegChainTest, StanceTipsAreBelowTheBodyAndMirrored) {
+  const RobotKinematics& kin = Weaver();
+  // right legs (AR BR CR) mirror left legs (AL BL CL) in y
+  for (int r = 0; r < 3; ++r) {
+    int l = 5 - r;
+    Eigen::Vector3d tr = kin.leg(r).TipPose(StanceSeed(r)).translation();
+    Eigen::Vector3d tl = kin.leg(l).TipPose(StanceSeed(l)).translation();
+    EXPECT_LT(tr.z(), -0.1) << kin.leg(r).leg();
+    EXPECT_NEAR(tr.x(), tl.x(), 1e-6);
+    EXPECT_NEAR(tr.y(), -tl.y(), 1e-6);
+    EXPECT_NEAR(tr.z(), tl.z(), 1e-6);
+  }
+}
+
+TEST(LegChainTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(7);
+  const double h = 1e-6;  // radian
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    for (int sample = 0; sample < 50; ++sample) {
+      LegVector q = RandomConfig(chain, rng);
+      Eigen::Matrix<double, 6, kLegJoints> jac = chain.Jacobian(q);
+      for (int i = 0; i < kLegJoints; ++i) {
+        LegVector qp = q, qm = q;
+        qp[i] += h;
+        qm[i] -= h;
+        Eigen::Isometry3d tp = chain.TipPose(qp), tm = chain.TipPose(qm);
+        Eigen::Vector3d dp = (tp.translation() - tm.translation()) / (2 * h);
+        // angular velocity from the rotation difference
+        Eigen::AngleAxisd aa(tp.linear() * tm.linear().transpose());
+        Eigen::Vector3d w = aa.axis() * aa.angle() / (2 * h);
+        EXPECT_LT((jac.block<3, 1>(0, i) - dp).norm(), 1e-7) << chain.leg() << " joint " << i;
+        EXPECT_LT((jac.block<3, 1>(3, i) - w).norm(), 1e-7) << chain.leg() << " joint " << i;
+      }
+    }
+  }
+}
+
+// random configurations within limits -> FK -> targets, solved from the stance seed
+void CheckReachable(bool with_direction) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(with_direction ? 11 : 12);
+  const int kSamples = 2000;
+  int good = 0, converged = 0;
+  double worst = 0;
+  for (int sample = 0; sample < kSamples; ++sample) {
+    int l = sample % 6;
+    const LegChain& chain = kin.leg(l);
+    LegVector q = RandomConfig(chain, rng);
+    Eigen::Isometry3d tip = chain.TipPose(q);
+    Eigen::Vector3d pos = tip.translation();
+    Eigen::Vector3d dir = tip.linear().col(0);
+    IkResult r = SolveIk(chain, pos, with_direction ? &dir : nullptr, StanceSeed(l));
+    // always within limits, finite, and the reported error is the achieved error
+    ASSERT_TRUE(WithinLimits(chain, r.q)) << r.q.transpose();
+    ASSERT_TRUE(r.q.allFinite());
+    Eigen::Isometry3d got = chain.TipPose(r.q);
+    EXPECT_NEAR(r.position_error_m, (got.translation() - pos).norm(), 1e-9);
+    if (with_direction) {
+      EXPECT_NEAR(r.direction_error_rad, AngleBetween(got.linear().col(0), dir), 1e-6);
+    }
+    if (r.position_error_m < 1e-3) ++good;
+    if (r.converged) ++converged;
+    worst = std::max(worst, r.position_error_m);
+  }
+  double rate = double(good) / kSamples;
+  testing::Test::RecordProperty("under_1mm_rate", std::to_string(rate));
+  std::printf("%s: under 1 mm %d/%d (%.2f%%), converged %d, worst %.4f m\n",
+              with_direction ? "position+direction" : "position", good, kSamples, 100 * rate,
+              converged, worst);
+  EXPECT_GE(rate, 0.99);
+}
+
+TEST(LegIkTest, ConvergesToReachablePositionsAcrossTheWorkspace) { CheckReachable(false); }
+
+TEST(LegIkTest, ConvergesToReachablePosesWithTarsusDirection) { CheckReachable(true); }
+
+TEST(LegIkTest, TargetAtTheSeedIsSolvedImmediately) {
+  const RobotKinematics& kin = Weaver();
+  for (int l = 0; l < 6; ++l) {
+    Eigen::Vector3d pos = kin.leg(l).TipPose(StanceSeed(l)).translation();
+    IkResult r = SolveIk(kin.leg(l), pos, nullptr, StanceSeed(l));
+    EXPECT_TRUE(r.converged);
+    EXPECT_EQ(r.iterations, 0);
+    EXPECT_LT((r.q - StanceSeed(l)).norm(), 1e-12);
+  }
+}
+
+TEST(LegIkTest, SeedOutsideTheLimitsStillEndsWithinThem) {
+  const RobotKinematics& kin = Weaver();
+  const LegChain& chain = kin.leg(0);
+  LegVector seed = LegVector::Constant(10.0);
+  Eigen::Vector3d pos = chain.TipPose(StanceSeed(0)).translation();
+  IkResult r = SolveIk(chain, pos, nullptr, seed);
+  EXPECT_TRUE(WithinLimits(chain, r.q));
+  EXPECT_LT(r.position_error_m, 1e-3);
+}
+
+TEST(LegIkTest, UnreachableTargetsDegradeGracefully) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(5);
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    // an upper bound on the reach from the first joint: the sum of the link offsets
+    Eigen::Vector3d base = chain.Frames(LegVector::Zero()).joint[0].translation();
+    double reach = 0;
+    LegFrames f0 = chain.Frames(LegVector::Zero());
+    for (int i = 1; i < kLegJoints; ++i) {
+      reach += (f0.joint[i].translation() - f0.joint[i - 1].translation()).norm();
+    }
+    reach += (f0.tip.translation() - f0.joint[kLegJoints - 1].translation()).norm();
+    // many random configurations: the best of them is a bound on the closest approach
+    std::vector<Eigen::Vector3d> tips;
+    for (int k = 0; k < 20000; ++k) {
+      tips.push_back(chain.TipPose(RandomConfig(chain, rng)).translation());
+    }
+    // targets 2 m away, around the leg's outward direction (the stance tip's direction)
+    Eigen::Vector3d out = chain.TipPose(StanceSeed(l)).translation() - base;
+    out.z() = 0;
+    out.normalize();
+    for (int k = 0; k < 20; ++k) {
+      double yaw = std::uniform_real_distribution<double>(-0.7, 0.7)(rng);
+      double pitch = std::uniform_real_distribution<double>(-0.5, 0.5)(rng);
+      Eigen::Vector3d d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * out;
+      d = (d + std::tan(pitch) * Eigen::Vector3d::UnitZ()).normalized();
+      Eigen::Vector3d target = base + 2.0 * d;
+      double sampled_best = 1e9;
+      for (const Eigen::Vector3d& t : tips) {
+        sampled_best = std::min(sampled_best, (t - target).norm());
+      }
+      const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d* dirs[2] = {nullptr, &down};
+      for (const Eigen::Vector3d* dir : dirs) {
+        IkResult r;
+        EXPECT_NO_THROW(r = SolveIk(chain, target, dir, StanceSeed(l)));
+        EXPECT_TRUE(r.q.allFinite());
+        EXPECT_TRUE(WithinLimits(chain, r.q));
+        EXPECT_FALSE(r.converged);
+        Eigen::Vector3d tip = chain.TipPose(r.q).translation();
+        EXPECT_NEAR(r.position_error_m, (tip - target).norm(), 1e-9);
+        // no closer than the reach allows, and at least as close as random search gets
+        EXPECT_GE(r.position_error_m, 2.0 - reach - 1e-9);
+        EXPECT_LE(r.position_error_m, sampled_best + 1e-4) << chain.leg() << " k " << k;
+        // the leg stretches towards the target
+        EXPECT_LT(AngleBetween(tip - base, target - base), 0.15) << chain.leg() << " k " << k;
+      }
+    }
+  }
+}
+
+TEST(LegIkTest, DeterministicForTheSameInput) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(3);
+  const LegChain& chain = kin.leg(5);
+  Eigen::Vector3d pos = chain.TipPose(RandomConfig(chain, rng)).translation();
+  IkResult a = SolveIk(chain, pos, nullptr, StanceSeed(5));
+  IkResult b = SolveIk(chain, pos, nullptr, StanceSeed(5));
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.iterations, b.iterations);
+}
+
+}  // namespace
+}  // namespace legi::kinematics
