@@ -20,6 +20,7 @@
 
 #include "legi/common/error.h"
 #include "legi/common/paths.h"
+#include "legi/experiment/trial.h"
 
 extern char** environ;
 
@@ -259,6 +260,12 @@ int RunBatch(const BatchOptions& o) {
       }
       todo.push_back(job);
     }
+  }
+  // every trial's world is built once here, so that a bad placement stops the batch first
+  for (const Job& job : todo) {
+    experiment::TrialOptions t;
+    t.trial = job.trial;
+    experiment::ValidateTrial(*job.scenario, t);
   }
   if (!o.resume && fs::exists(o.out + "/trials")) {
     throw InputError(o.out, "--out", "holds an earlier batch; pass --resume or another --out");

@@ -50,7 +50,22 @@ std::array<double, 3> TorsoHalfSize(const mjModel* m) {
   return {m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]};
 }
 
+uint64_t TrialSeed(const scenario::Scenario& s, const TrialOptions& o) {
+  return o.seed_given ? o.seed : s.seed + static_cast<uint64_t>(o.trial);
+}
+
+sim::WorldSpec TrialWorld(const scenario::Scenario& s, uint64_t seed, const sim::ModelFiles& f) {
+  Rng rng(Rng::Mix(seed, 1));
+  return sim::BuildWorld(s, f, rng);
+}
+
 }  // namespace
+
+void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
+  sim::WorldSpec world = TrialWorld(s, TrialSeed(s, o), o.files);
+  sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos));
+  sim::CheckPlacement(s, sim);
+}
 
 bool InCorridor(const scenario::Object& o, const std::array<double, 3>& pose, const Corridor& c) {
   // corridor as an axis-aligned box in the body frame
@@ -134,13 +149,12 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   r.scenario = s.name;
   r.file = s.file;
   r.trial = o.trial;
-  r.seed = o.seed_given ? o.seed : s.seed + static_cast<uint64_t>(o.trial);
+  r.seed = TrialSeed(s, o);
   r.expected_outcome = s.expect.outcome;
 
   // world of this trial, seeded from (scenario seed, trial)
-  Rng rng(Rng::Mix(r.seed, 1));
-  sim::WorldSpec world = sim::BuildWorld(s, o.files, rng);
   scenario::ServoConfig servo = scenario::LoadServoConfig(o.files.servos);
+  sim::WorldSpec world = TrialWorld(s, r.seed, o.files);
   sim::Simulation sim(world, servo);
   sim::CheckPlacement(s, sim);
   sim.Reset(r.seed);

@@ -58,6 +58,10 @@ struct TrialRecord {
 // simulation fails.
 TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& options);
 
+// Builds trial k's world and checks the placement without running it: bad input surfaces
+// before a batch writes anything. Throws legi::InputError.
+void ValidateTrial(const scenario::Scenario& s, const TrialOptions& options);
+
 // Outcome of the physics at the end of a trial, before expectations (the scorer).
 struct ScoreInput {
   bool any_shutdown = false;
