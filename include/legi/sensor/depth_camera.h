@@ -1,0 +1,62 @@
+// The simulated RealSense D435: renders the robot's `d435` camera when a frame is due (its rate
+// in simulation time), adds the D435's artefacts, and hands out legi::DepthImage.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "legi/common/depth_image.h"
+#include "legi/common/rng.h"
+#include "legi/scenario/camera_params.h"
+#include "legi/sensor/depth_renderer.h"
+#include "legi/sim/world.h"
+
+namespace legi::sensor {
+
+class DepthCamera {
+ public:
+  // camera `camera_id` of m, poses reported in the frame of body `body_id` (the robot's
+  // base_link); noise seeded from `seed` (the trial seed). Throws legi::RunError.
+  DepthCamera(const mjModel* m, int camera_id, int body_id, const scenario::CameraParams& params,
+              uint64_t seed, RenderOptions options = {});
+  // the robot's d435 in base_link
+  DepthCamera(const sim::Simulation& sim, const scenario::CameraParams& params, uint64_t seed);
+
+  // reseeds the noise and restarts the frame clock (call it with Simulation::Reset)
+  void Reset(uint64_t seed);
+
+  // whether a frame is due at simulation time t_s (frames at k / rate_hz, the first at t = 0)
+  bool Due(double t_s) const;
+
+  // a frame when one is due at the simulation's time, else nothing (and no rendering)
+  std::optional<DepthImage> MaybeCapture(sim::Simulation& sim);
+
+  // a frame now, whatever the clock (d: as for DepthRenderer::Render)
+  DepthImage Capture(const mjModel* m, mjData* d);
+
+  // colour of the last capture when params.rgb: RGB8, top row first, width x height
+  const std::vector<uint8_t>& rgb() const { return rgb_; }
+  const Intrinsics& intrinsics() const { return renderer_.intrinsics(); }
+  const GlInfo& gl_info() const { return renderer_.gl_info(); }
+  const scenario::CameraParams& params() const { return params_; }
+  // frames captured since construction or Reset
+  int64_t frames() const { return frames_; }
+
+ private:
+  scenario::CameraParams params_;
+  DepthRenderer renderer_;
+  int body_id_ = 0;
+  uint64_t seed_ = 0;
+  int64_t frames_ = 0;
+  int64_t next_tick_ = 0;  // index of the next due frame: due at next_tick_ / rate_hz
+  std::vector<uint8_t> rgb_;
+};
+
+// The pose of camera `camera_id`'s optical frame (x right, y down, z forward) in body
+// `body_id`'s frame at d's kinematics (MuJoCo cameras look along -z with y up).
+Eigen::Isometry3d BodyFromOptical(const mjModel* m, const mjData* d, int camera_id, int body_id);
+
+}  // namespace legi::sensor

@@ -1,0 +1,76 @@
+// Offscreen rendering of one MuJoCo camera to metric depth (and optionally RGB) with OSMesa.
+//
+// The renderer owns its GL context, MuJoCo's mjvScene and mjrContext; they are freed in the
+// order MuJoCo needs (mjr_freeContext, mjv_freeScene, then the GL context), on the thread that
+// made them. No display is needed.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "legi/common/depth_image.h"
+#include "legi/sensor/gl_context.h"
+
+namespace legi::sensor {
+
+struct RenderOptions {
+  // true: what a depth sensor needs whatever the model says: no multisampling (it blends depth
+  // across edges), no shadows, reflections, skybox, fog or haze. false: the model's settings as
+  // they are (MuJoCo's defaults unless its <visual> changes them), for comparisons.
+  bool sensor_settings = true;
+};
+
+class DepthRenderer {
+ public:
+  // renders camera `camera_id` of m at width x height. Throws legi::RunError (bad camera id, GL
+  // context, GL errors).
+  DepthRenderer(const mjModel* m, int camera_id, int width_px, int height_px,
+                RenderOptions options = {});
+  ~DepthRenderer();
+  DepthRenderer(const DepthRenderer&) = delete;
+  DepthRenderer& operator=(const DepthRenderer&) = delete;
+
+  // renders d's state: depth_m planar z in metre, top row first, 0 where no geometry was hit;
+  // rgb (when given) RGB8, top row first. d is not changed except MuJoCo's warning counters
+  // (mjv_updateScene). Throws legi::RunError on a GL error.
+  void Render(const mjModel* m, mjData* d, std::vector<float>* depth_m,
+              std::vector<uint8_t>* rgb = nullptr);
+
+  // pinhole intrinsics of the rendered image, pixel centres at integer coordinates (OpenCV, ROS):
+  // a point (x, y, z) in the optical frame falls on u = fx x / z + cx, v = fy y / z + cy, and
+  // cx = W / 2 - 0.5, cy = H / 2 - 0.5 for MuJoCo's symmetric frustum
+  const Intrinsics& intrinsics() const { return intrinsics_; }
+
+  const GlInfo& gl_info() const { return gl_.info(); }
+  int camera_id() const { return camera_id_; }
+  // clip planes of the last render, metre (znear * extent, zfar * extent)
+  double near_m() const { return near_m_; }
+  double far_m() const { return far_m_; }
+
+ private:
+  OsMesaContext gl_;  // first member: destroyed last
+  mjvScene scene_;
+  mjrContext context_;
+  mjvOption option_;
+  mjvCamera camera_;
+  mjvPerturb perturb_;
+  int camera_id_ = -1;
+  int width_px_ = 0, height_px_ = 0;
+  RenderOptions options_;
+  Intrinsics intrinsics_;
+  double near_m_ = 0, far_m_ = 0;
+  std::vector<float> raw_depth_;    // bottom row first, [0, 1]
+  std::vector<uint8_t> raw_rgb_;    // bottom row first
+};
+
+// Planar depth in metre from a depth buffer value d in [0, 1] (standard, not reversed, z);
+// 0 for d >= 1 (no hit).
+inline float LinearDepthM(float d, double near_m, double far_m) {
+  if (d >= 1.0f) return 0.0f;
+  return static_cast<float>(near_m / (1.0 - d * (1.0 - near_m / far_m)));
+}
+
+}  // namespace legi::sensor

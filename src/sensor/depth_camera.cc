@@ -1,0 +1,86 @@
+#include "legi/sensor/depth_camera.h"
+
+#include <cmath>
+
+#include "legi/common/error.h"
+#include "legi/sensor/d435_noise.h"
+
+namespace legi::sensor {
+namespace {
+
+constexpr uint64_t kNoiseSalt = 0xd435;  // the camera's own stream of the trial seed
+constexpr double kTickEps = 1e-9;        // frame-clock slack against round-off (frames)
+
+Eigen::Isometry3d Pose(const mjtNum* pos, const mjtNum* mat) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r(i, j) = mat[3 * i + j];
+  }
+  t.linear() = r;
+  t.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+  return t;
+}
+
+}  // namespace
+
+Eigen::Isometry3d BodyFromOptical(const mjModel* m, const mjData* d, int camera_id, int body_id) {
+  const Eigen::Isometry3d world_from_body = Pose(d->xpos + 3 * body_id, d->xmat + 9 * body_id);
+  const Eigen::Isometry3d world_from_cam =
+      Pose(d->cam_xpos + 3 * camera_id, d->cam_xmat + 9 * camera_id);
+  // optical = mujoco camera turned half a turn about its x axis
+  Eigen::Isometry3d cam_from_optical = Eigen::Isometry3d::Identity();
+  cam_from_optical.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  return world_from_body.inverse() * world_from_cam * cam_from_optical;
+}
+
+DepthCamera::DepthCamera(const mjModel* m, int camera_id, int body_id,
+                         const scenario::CameraParams& params, uint64_t seed,
+                         RenderOptions options)
+    : params_(params),
+      renderer_(m, camera_id, params.width_px, params.height_px, options),
+      body_id_(body_id) {
+  if (body_id < 0 || body_id >= m->nbody) {
+    throw RunError("depth camera: model has no body " + std::to_string(body_id));
+  }
+  if (!(params.rate_hz > 0)) throw RunError("depth camera: rate_hz must be positive");
+  Reset(seed);
+}
+
+DepthCamera::DepthCamera(const sim::Simulation& sim, const scenario::CameraParams& params,
+                         uint64_t seed)
+    : DepthCamera(sim.model(), sim.robot().camera, sim.robot().root_body, params, seed) {}
+
+void DepthCamera::Reset(uint64_t seed) {
+  seed_ = Rng::Mix(seed, kNoiseSalt);
+  frames_ = 0;
+  next_tick_ = 0;
+}
+
+bool DepthCamera::Due(double t_s) const {
+  return t_s * params_.rate_hz + kTickEps >= static_cast<double>(next_tick_);
+}
+
+std::optional<DepthImage> DepthCamera::MaybeCapture(sim::Simulation& sim) {
+  const double t = sim.time();
+  if (!Due(t)) return std::nullopt;
+  // the next frame after this one on the k / rate grid (skipped ticks are not caught up)
+  next_tick_ = static_cast<int64_t>(std::floor(t * params_.rate_hz + kTickEps)) + 1;
+  return Capture(sim.model(), sim.mutable_data());
+}
+
+DepthImage DepthCamera::Capture(const mjModel* m, mjData* d) {
+  DepthImage image;
+  image.intrinsics = renderer_.intrinsics();
+  image.stamp_s = d->time;
+  image.body_from_optical = BodyFromOptical(m, d, renderer_.camera_id(), body_id_);
+  renderer_.Render(m, d, &image.depth_m, params_.rgb ? &rgb_ : nullptr);
+
+  // every frame its own stream: frame k's noise does not depend on earlier frames' content
+  Rng rng(Rng::Mix(seed_, static_cast<uint64_t>(frames_)));
+  ApplyD435Noise(params_.noise, rng, &image);
+  ++frames_;
+  return image;
+}
+
+}  // namespace legi::sensor

@@ -1,0 +1,2 @@
+legi_add_test(sensor_camera_params_test SOURCES camera_params_test.cc LIBS legi_scenario)
+legi_add_test(sensor_render_test SOURCES render_test.cc LIBS legi_sensor)
