@@ -1,0 +1,157 @@
+// The legipulate program as a user runs it: exit codes, messages, files, determinism.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Result Legipulate(const std::string& args) {
+  std::string cmd = std::string(LEGI_BINARY_DIR) + "/legipulate " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string TempDir(const std::string& name) {
+  std::string d = ::testing::TempDir() + "/legi_cli_" + name;
+  fs::remove_all(d);
+  return d;
+}
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+// results.json without what differs between runs by nature (wall times)
+json Comparable(json j) {
+  j.erase("wall_time_s");
+  for (auto& t : j["trials"]) t.erase("wall_time_s");
+  return j;
+}
+
+TEST(Cli, HelpAndVersion) {
+  Result h = Legipulate("--help");
+  EXPECT_EQ(h.code, 0);
+  for (const char* word : {"run", "batch", "perceive"}) EXPECT_NE(h.output.find(word), std::string::npos);
+  Result v = Legipulate("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.output.find("legipulate 0."), std::string::npos) << v.output;
+}
+
+TEST(Cli, RunWritesAResultRecord) {
+  std::string out = TempDir("run");
+  Result r = Legipulate("run " + legi::test::Source("scenarios/paper/object2_carpet.yaml") +
+                        " --trial 2 --out " + out);
+  ASSERT_EQ(r.code, 0) << r.output;
+  json j = ReadJson(out + "/result.json");
+  for (const char* key : {"scenario", "trial", "seed", "expected_outcome", "outcome", "success",
+                          "detected", "leg", "key_point_m", "key_point_truth_m",
+                          "key_point_error_m", "object_start_m", "object_final_m", "corridor",
+                          "tip_rms_error_m", "tip_max_error_m", "peak_abs_effort",
+                          "overload_triggered", "shutdown", "robot_fell", "perception_hz",
+                          "sim_time_s", "wall_time_s"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["scenario"], "object2_carpet");
+  EXPECT_EQ(j["trial"], 2);
+  EXPECT_EQ(j["seed"], 3);  // scenario seed 1 + trial 2
+  EXPECT_EQ(j["peak_abs_effort"].size(), 30u);
+  EXPECT_FALSE(j["robot_fell"].get<bool>());
+  EXPECT_FALSE(j["shutdown"].get<bool>());
+  // the one-line summary names the outcome
+  EXPECT_NE(r.output.find(j["outcome"].get<std::string>()), std::string::npos) << r.output;
+}
+
+TEST(Cli, BadInputExitsTwoWithOneLineAndNoFiles) {
+  std::string dir = TempDir("bad");
+  fs::create_directories(dir);
+  std::string bad = dir + "/bad.yaml";
+  std::ofstream(bad) << "name: bad\nobjects:\n  - {name: b, shape: box, size_mm: [1, 2, 3], "
+                        "mass_kg: -2, position_mm: [400, 0]}\n";
+  for (const std::string& cmd : {"run " + bad + " --out " + dir + "/r",
+                                 "batch " + bad + " --out " + dir + "/b"}) {
+    Result r = Legipulate(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find(bad), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("objects[0].mass_kg"), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/r"));
+  EXPECT_FALSE(fs::exists(dir + "/b"));
+  EXPECT_EQ(Legipulate("run /nonexistent.yaml").code, 2);
+  EXPECT_EQ(Legipulate("batch " + legi::test::Source("scenarios/paper") + " --shard 3/2").code, 2);
+  EXPECT_EQ(Legipulate("run").code, 2);
+  EXPECT_EQ(Legipulate("frobnicate").code, 2);
+}
+
+TEST(Cli, BatchIsTheSameWithOneOrTwoJobs) {
+  std::string a = TempDir("jobs1"), b = TempDir("jobs2");
+  std::string scen = legi::test::Source("scenarios/paper/object2_marble.yaml") + " " +
+                     legi::test::Source("scenarios/paper/object1_carpet.yaml");
+  Result r1 = Legipulate("batch " + scen + " --trials 3 --jobs 1 --out " + a);
+  Result r2 = Legipulate("batch " + scen + " --trials 3 --jobs 2 --out " + b);
+  ASSERT_NE(r1.code, 2) << r1.output;
+  EXPECT_EQ(r1.code, r2.code);
+  json ja = ReadJson(a + "/results.json"), jb = ReadJson(b + "/results.json");
+  EXPECT_EQ(ja["trials"].size(), 6u);
+  EXPECT_EQ(Comparable(ja), Comparable(jb));
+  EXPECT_TRUE(fs::exists(a + "/trials.csv"));
+  EXPECT_EQ(ja["version"], 1);
+  for (const char* k : {"legipulate", "mujoco", "gl_renderer", "compiler", "cpu"}) {
+    EXPECT_TRUE(ja["environment"].contains(k)) << k;
+  }
+  for (const auto& s : ja["scenarios"]) {
+    for (const char* k : {"name", "file", "trials", "successes", "success_rate", "wilson95",
+                          "expected_outcome", "min_success_rate", "outcomes"}) {
+      EXPECT_TRUE(s.contains(k)) << k;
+    }
+  }
+}
+
+TEST(Cli, ShardsAndResumeAddUpToTheWholeBatch) {
+  std::string whole = TempDir("whole"), parts = TempDir("parts");
+  std::string scen = legi::test::Source("scenarios/paper/object2_concrete.yaml");
+  Legipulate("batch " + scen + " --trials 4 --out " + whole);
+  // shard 0 of 2, then shard 1 of 2 resumed into the same folder, then everything resumed
+  Legipulate("batch " + scen + " --trials 4 --shard 0/2 --out " + parts);
+  json s0 = ReadJson(parts + "/results.json");
+  EXPECT_EQ(s0["trials"].size(), 2u);
+  for (const auto& t : s0["trials"]) EXPECT_EQ(t["trial"].get<int>() % 2, 0);
+  Legipulate("batch " + scen + " --trials 4 --shard 1/2 --resume --out " + parts);
+  Result all = Legipulate("batch " + scen + " --trials 4 --resume --out " + parts);
+  EXPECT_NE(all.code, 2) << all.output;
+  EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(ReadJson(parts + "/results.json")));
+  // a finished batch is not overwritten without --resume
+  Result again = Legipulate("batch " + scen + " --trials 4 --out " + whole);
+  EXPECT_EQ(again.code, 2) << again.output;
+}
+
+TEST(Cli, JunitReportHasACasePerScenario) {
+  std::string out = TempDir("junit");
+  Legipulate("batch " + legi::test::Source("scenarios/paper/object2_marble.yaml") +
+             " --trials 1 --out " + out + " --junit " + out + "/junit.xml");
+  std::ifstream in(out + "/junit.xml");
+  std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(xml.find("<testsuite"), std::string::npos);
+  EXPECT_NE(xml.find("name=\"object2_marble\""), std::string::npos);
+}
+
+}  // namespace
