@@ -1,0 +1,44 @@
+// A point cloud as perception sees it, without PCL: organized or not, NaN marks a hole.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "legi/common/depth_image.h"
+
+namespace legi::perception {
+
+// Points in one frame (the camera optical frame, x right, y down, z forward, unless said
+// otherwise), metre. Organized clouds keep one point per pixel, row-major, top row first, and
+// NaN (all three coordinates) for a pixel without depth; an unorganized cloud has height 1.
+struct Cloud {
+  int width = 0, height = 0;  // pixel (height 1: unorganized)
+  std::vector<Eigen::Vector3f> points;
+
+  bool organized() const { return height > 1; }
+  size_t size() const { return points.size(); }
+};
+
+// True when every coordinate of p is finite.
+inline bool Valid(const Eigen::Vector3f& p) { return p.allFinite(); }
+
+// Number of valid (finite) points.
+size_t CountValid(const Cloud& cloud);
+
+// Depth image (0 = invalid) to an organized cloud in the camera optical frame.
+Cloud CloudFromDepth(const DepthImage& depth);
+
+// The same cloud with every point mapped through `to_from` (NaN stays NaN).
+Cloud Transformed(const Cloud& cloud, const Eigen::Isometry3d& to_from);
+
+// Reads a .pcd file (ascii, binary or binary_compressed; fields x y z, others ignored) as is,
+// organized when the file is. Throws legi::InputError(file, ...) for a missing or malformed file.
+Cloud LoadPcd(const std::string& path);
+
+// Writes a cloud as binary_compressed .pcd (is_dense set from the data). Throws
+// legi::RunError when the file cannot be written.
+void SavePcd(const Cloud& cloud, const std::string& path);
+
+}  // namespace legi::perception

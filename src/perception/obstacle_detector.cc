@@ -1,0 +1,511 @@
+// The fast pipeline: the paper's stages on plain arrays, without PCL copies.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "legi/perception/obstacle_detector.h"
+#include "stages.h"
+
+namespace legi::perception {
+namespace {
+
+using internal::StageLog;
+
+constexpr size_t kMaxGridCells = size_t{1} << 24;  // 16 M voxels (64 MiB of slot indices)
+
+// pixel window that can see the workspace, and the depth range the workspace can have
+struct Window {
+  int u0 = 0, u1 = 0, v0 = 0, v1 = 0;  // pixel, [u0, u1) x [v0, v1)
+  float z_min_m = 0, z_max_m = std::numeric_limits<float>::infinity();
+};
+
+Window PixelWindow(const Intrinsics& k, const Eigen::Isometry3d& body_from_optical,
+                   const Workspace& w) {
+  // the workspace's corners in the optical frame
+  Window win{0, k.width, 0, k.height};
+  Eigen::Isometry3d optical_from_body = body_from_optical.inverse();
+  double u_lo = 1e300, u_hi = -1e300, v_lo = 1e300, v_hi = -1e300, z_lo = 1e300, z_hi = -1e300;
+  bool all_in_front = true;
+  for (int c = 0; c < 8; ++c) {
+    Eigen::Vector3d corner(c & 1 ? w.x_max_m : w.x_min_m, c & 2 ? w.y_max_m : w.y_min_m,
+                           c & 4 ? w.z_max_m : w.z_min_m);
+    Eigen::Vector3d q = optical_from_body * corner;
+    z_lo = std::min(z_lo, q.z());
+    z_hi = std::max(z_hi, q.z());
+    if (q.z() <= 1e-6) {
+      all_in_front = false;
+      continue;
+    }
+    u_lo = std::min(u_lo, k.fx * q.x() / q.z() + k.cx);
+    u_hi = std::max(u_hi, k.fx * q.x() / q.z() + k.cx);
+    v_lo = std::min(v_lo, k.fy * q.y() / q.z() + k.cy);
+    v_hi = std::max(v_hi, k.fy * q.y() / q.z() + k.cy);
+  }
+
+  // the workspace is convex: its image lies inside its corners' image (when all are in front)
+  win.z_min_m = static_cast<float>(std::max(0.0, z_lo));
+  win.z_max_m = static_cast<float>(z_hi);
+  if (all_in_front) {
+    win.u0 = std::clamp(static_cast<int>(std::floor(u_lo)), 0, k.width);
+    win.u1 = std::clamp(static_cast<int>(std::ceil(u_hi)) + 1, 0, k.width);
+    win.v0 = std::clamp(static_cast<int>(std::floor(v_lo)), 0, k.height);
+    win.v1 = std::clamp(static_cast<int>(std::ceil(v_hi)) + 1, 0, k.height);
+  }
+  return win;
+}
+
+}  // namespace
+
+struct ObstacleDetector::Impl {
+  PerceptionParams p;
+
+  // passthrough output, body frame, and the voxel cell of each point
+  std::vector<Eigen::Vector3f> cropped;
+  std::vector<int32_t> cropped_cell;
+  size_t n_cropped = 0;
+
+  // dense voxel grid over the workspace, padded by the cluster reach: cell -> slot (-1 empty)
+  int pad = 0, nx = 0, ny = 0, nz = 0;
+  Eigen::Vector3f grid_origin_m;  // corner of the first unpadded cell
+  Eigen::Vector3f grid_cells;     // unpadded cells along x, y, z
+  float inv_leaf = 0;
+  std::vector<int32_t> cell_slot;
+  struct Slot {
+    float sx, sy, sz;
+    int32_t n;
+    int32_t cell;
+  };
+  std::vector<Slot> slots;
+  std::vector<Eigen::Vector3f> voxels;  // centroid of each slot
+
+  // ground, clusters, search
+  std::vector<float> vx, vy, vz;
+  std::vector<int32_t> label;    // per slot: -2 ground, -1 not yet clustered, >= 0 cluster
+  std::vector<int32_t> offsets;  // neighbour cells within the cluster tolerance, linear
+  std::vector<int32_t> queue;
+  std::vector<Eigen::Vector2d> centres;
+
+  explicit Impl(const PerceptionParams& params) : p(params) {
+    scenario::ValidatePerceptionParams(p, "perception parameters", "");
+    const Workspace& w = p.workspace;
+    inv_leaf = static_cast<float>(1.0 / p.voxel_leaf_m);
+
+    // voxels aligned to multiples of the leaf, as pcl::VoxelGrid's
+    int ix0 = static_cast<int>(std::floor(w.x_min_m * inv_leaf));
+    int iy0 = static_cast<int>(std::floor(w.y_min_m * inv_leaf));
+    int iz0 = static_cast<int>(std::floor(w.z_min_m * inv_leaf));
+    int cx = static_cast<int>(std::floor(w.x_max_m * inv_leaf)) - ix0 + 1;
+    int cy = static_cast<int>(std::floor(w.y_max_m * inv_leaf)) - iy0 + 1;
+    int cz = static_cast<int>(std::floor(w.z_max_m * inv_leaf)) - iz0 + 1;
+    grid_origin_m = Eigen::Vector3f(ix0, iy0, iz0) * static_cast<float>(p.voxel_leaf_m);
+    grid_cells = Eigen::Vector3f(cx, cy, cz);
+    pad = static_cast<int>(std::ceil(p.cluster_tolerance_m / p.voxel_leaf_m - 1e-9));
+    nx = cx + 2 * pad;
+    ny = cy + 2 * pad;
+    nz = cz + 2 * pad;
+    size_t cells = static_cast<size_t>(nx) * ny * nz;
+    if (cells <= kMaxGridCells) cell_slot.assign(cells, -1);
+
+    // neighbour cells that can hold a point within the cluster tolerance
+    for (int dx = -pad; dx <= pad; ++dx) {
+      for (int dy = -pad; dy <= pad; ++dy) {
+        for (int dz = -pad; dz <= pad; ++dz) {
+          auto gap = [&](int d) { return std::max(std::abs(d) - 1, 0) * p.voxel_leaf_m; };
+          double g2 = gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz);
+          if ((dx || dy || dz) && g2 <= p.cluster_tolerance_m * p.cluster_tolerance_m) {
+            offsets.push_back((dx * ny + dy) * nz + dz);
+          }
+        }
+      }
+    }
+    centres = internal::SearchCentres(w, p.search_step_m);
+  }
+
+  // the padded grid cell of a point inside the workspace
+  int32_t CellOf(const Eigen::Vector3f& q) const {
+    Eigen::Vector3f g = ((q - grid_origin_m) * inv_leaf).cwiseMin(grid_cells - Eigen::Vector3f::Ones());
+    return ((static_cast<int>(g.x()) + pad) * ny + static_cast<int>(g.y()) + pad) * nz +
+           static_cast<int>(g.z()) + pad;
+  }
+
+  void Reserve(size_t n) {
+    if (cropped.size() < n) {
+      cropped.resize(n);
+      cropped_cell.resize(n);
+    }
+  }
+
+  // passthrough: a depth frame to body-frame points inside the workspace
+  void CropDepth(const DepthImage& depth) {
+    const Intrinsics& k = depth.intrinsics;
+    const Workspace& w = p.workspace;
+    Window win = PixelWindow(k, depth.body_from_optical, w);
+    Eigen::Matrix3f r = depth.body_from_optical.linear().cast<float>();
+    Eigen::Vector3f t = depth.body_from_optical.translation().cast<float>();
+    Eigen::Array3f lo(w.x_min_m, w.y_min_m, w.z_min_m), hi(w.x_max_m, w.y_max_m, w.z_max_m);
+    Reserve(static_cast<size_t>(std::max(0, win.u1 - win.u0)) * std::max(0, win.v1 - win.v0));
+    size_t n = 0;
+
+    // ray of pixel (u, v) in the body frame is a_u * r.col(0) + b_v * r.col(1) + r.col(2)
+    for (int v = win.v0; v < win.v1; v += p.pixel_stride) {
+      Eigen::Vector3f row = static_cast<float>((v - k.cy) / k.fy) * r.col(1) + r.col(2);
+      const float* d_row = depth.depth_m.data() + static_cast<size_t>(v) * k.width;
+      for (int u = win.u0; u < win.u1; u += p.pixel_stride) {
+        float d = d_row[u];
+        if (!(d >= win.z_min_m && d <= win.z_max_m)) continue;  // also drops 0 and NaN
+        Eigen::Vector3f q = d * (static_cast<float>((u - k.cx) / k.fx) * r.col(0) + row) + t;
+        cropped[n] = q;
+        n += (q.array() >= lo).all() && (q.array() <= hi).all();
+      }
+    }
+    n_cropped = n;
+  }
+
+  // passthrough: an optical-frame cloud to body-frame points inside the workspace
+  void CropCloud(const Cloud& cloud, const Eigen::Isometry3d& body_from_optical) {
+    const Workspace& w = p.workspace;
+    Eigen::Matrix3f r = body_from_optical.linear().cast<float>();
+    Eigen::Vector3f t = body_from_optical.translation().cast<float>();
+    Eigen::Array3f lo(w.x_min_m, w.y_min_m, w.z_min_m), hi(w.x_max_m, w.y_max_m, w.z_max_m);
+    Reserve(cloud.points.size());
+    size_t n = 0;
+    for (const Eigen::Vector3f& o : cloud.points) {
+      if (!Valid(o)) continue;
+      Eigen::Vector3f q = r * o + t;
+      cropped[n] = q;
+      n += (q.array() >= lo).all() && (q.array() <= hi).all();
+    }
+    n_cropped = n;
+  }
+
+  // voxel grid: centroid per occupied voxel; the grid is left clean for the next frame
+  void Voxelize() {
+    slots.clear();
+    for (size_t i = 0; i < n_cropped; ++i) cropped_cell[i] = CellOf(cropped[i]);
+    for (size_t i = 0; i < n_cropped; ++i) {
+      const Eigen::Vector3f& q = cropped[i];
+      int32_t& s = cell_slot[cropped_cell[i]];
+      if (s < 0) {
+        s = static_cast<int32_t>(slots.size());
+        slots.push_back({0, 0, 0, 0, cropped_cell[i]});
+      }
+      Slot& slot = slots[s];
+      slot.sx += q.x();
+      slot.sy += q.y();
+      slot.sz += q.z();
+      ++slot.n;
+    }
+    voxels.resize(slots.size());
+    for (size_t i = 0; i < slots.size(); ++i) {
+      const Slot& s = slots[i];
+      voxels[i] = Eigen::Vector3f(s.sx, s.sy, s.sz) / static_cast<float>(s.n);
+    }
+  }
+
+  void ClearGrid() {
+    for (const Slot& s : slots) cell_slot[s.cell] = -1;
+  }
+
+  // RANSAC plane with its normal near body z; marks inliers -2 in `label`
+  bool GroundRansac(Detection* d) {
+    size_t n = voxels.size();
+    vx.resize(n);
+    vy.resize(n);
+    vz.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      vx[i] = voxels[i].x();
+      vy[i] = voxels[i].y();
+      vz[i] = voxels[i].z();
+    }
+    const float thr = static_cast<float>(p.ground_distance_m);
+    const double cos_tilt = std::cos(p.ground_max_tilt_rad);
+    auto count = [&](const Eigen::Vector4f& m) {
+      int c = 0;
+      for (size_t i = 0; i < n; ++i) {
+        c += std::abs(m[0] * vx[i] + m[1] * vy[i] + m[2] * vz[i] + m[3]) <= thr;
+      }
+      return c;
+    };
+    if (n < 3) return false;
+
+    // samples of three voxels; the plane through them must be near horizontal
+    std::mt19937_64 rng(p.ground_seed);
+    std::uniform_int_distribution<size_t> pick(0, n - 1);
+    Eigen::Vector4f best(0, 0, 1, 0);
+    int best_count = 0;
+    double needed = p.ground_max_iterations;
+    int valid_samples = 0;
+    for (int tries = 0; valid_samples < needed && tries < 10 * p.ground_max_iterations; ++tries) {
+      size_t a = pick(rng), b = pick(rng), c = pick(rng);
+      if (a == b || b == c || a == c) continue;
+      Eigen::Vector3f nrm = (voxels[b] - voxels[a]).cross(voxels[c] - voxels[a]);
+      float len = nrm.norm();
+      if (len < 1e-9f) continue;
+      nrm /= len;
+      if (nrm.z() < 0) nrm = -nrm;
+      if (nrm.z() < cos_tilt) continue;
+      ++valid_samples;
+      Eigen::Vector4f m(nrm.x(), nrm.y(), nrm.z(), -nrm.dot(voxels[a]));
+      int inliers = count(m);
+      if (inliers > best_count) {
+        best_count = inliers;
+        best = m;
+        double w3 = std::pow(static_cast<double>(inliers) / n, 3);
+        needed = w3 >= 1 ? 1
+                          : std::min<double>(p.ground_max_iterations,
+                                             std::log(1 - p.ground_probability) /
+                                                 std::log(1 - w3));
+      }
+    }
+    if (best_count < p.ground_min_points) {
+      std::ostringstream why;
+      why << "no plane within " << p.ground_max_tilt_rad * 180 / M_PI << " deg of level with at"
+          << " least " << p.ground_min_points << " voxels (best " << best_count << " of " << n
+          << ")";
+      d->failure = why.str();
+      return false;
+    }
+
+    // least-squares refit on the inliers, then the inliers of the refit (as PCL does)
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int m = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (std::abs(best[0] * vx[i] + best[1] * vy[i] + best[2] * vz[i] + best[3]) <= thr) {
+        mean += voxels[i].cast<double>();
+        ++m;
+      }
+    }
+    mean /= m;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (size_t i = 0; i < n; ++i) {
+      if (std::abs(best[0] * vx[i] + best[1] * vy[i] + best[2] * vz[i] + best[3]) <= thr) {
+        Eigen::Vector3d e = voxels[i].cast<double>() - mean;
+        cov += e * e.transpose();
+      }
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::Vector3d nrm = eig.eigenvectors().col(0);
+    if (nrm.z() < 0) nrm = -nrm;
+    if (nrm.z() >= cos_tilt) {
+      best = Eigen::Vector4f(nrm.x(), nrm.y(), nrm.z(), -nrm.dot(mean));
+    }
+
+    // label ground and the rest
+    label.assign(n, -1);
+    int inliers = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (std::abs(best[0] * vx[i] + best[1] * vy[i] + best[2] * vz[i] + best[3]) <= thr) {
+        label[i] = -2;
+        ++inliers;
+      }
+    }
+    d->ground_found = true;
+    d->ground.normal_up = best.head<3>().cast<double>();
+    d->ground.offset_m = best[3];
+    d->ground_inliers = inliers;
+    return true;
+  }
+
+  // Euclidean clusters of the non-ground voxels through the grid's neighbourhoods
+  struct ClusterInfo {
+    int size = 0;
+    double top_m = -1e300;
+    bool kept = false;
+  };
+  std::vector<ClusterInfo> Cluster() {
+    std::vector<ClusterInfo> clusters;
+    const float tol2 = static_cast<float>(p.cluster_tolerance_m * p.cluster_tolerance_m);
+    for (size_t seed = 0; seed < slots.size(); ++seed) {
+      if (label[seed] != -1) continue;
+      int id = static_cast<int>(clusters.size());
+      clusters.emplace_back();
+      label[seed] = id;
+      queue.assign(1, static_cast<int32_t>(seed));
+      for (size_t head = 0; head < queue.size(); ++head) {
+        int32_t s = queue[head];
+        const int32_t* around = cell_slot.data() + slots[s].cell;  // the padding keeps it inside
+        for (int32_t o : offsets) {
+          int32_t t = around[o];
+          if (t < 0 || label[t] != -1) continue;
+          if ((voxels[t] - voxels[s]).squaredNorm() > tol2) continue;
+          label[t] = id;
+          queue.push_back(t);
+        }
+      }
+      clusters[id].size = static_cast<int>(queue.size());
+    }
+    return clusters;
+  }
+
+  void Run(Detection& d, StageLog& log) {
+    d.pipeline = "legi";
+
+    // voxel grid
+    if (cell_slot.empty()) {
+      log.End("voxel_grid", 0, "workspace needs more than 16M voxels; crop it or grow the leaf");
+      return;
+    }
+    Voxelize();
+    bool ok = log.End("voxel_grid", voxels.size(), "no voxel");
+    if (!ok) return Done();
+
+    // ground plane
+    if (!GroundRansac(&d)) {
+      std::string why = d.failure.empty() ? "fewer than 3 voxels" : d.failure;
+      log.End("ground_ransac", 0, why);
+      return Done();
+    }
+    size_t above = voxels.size() - d.ground_inliers;
+    if (!log.End("ground_ransac", above, "every voxel lies on the ground plane: nothing in front")) {
+      return Done();
+    }
+
+    // clusters, and the ones an obstacle can be
+    std::vector<ClusterInfo> clusters = Cluster();
+    for (size_t i = 0; i < voxels.size(); ++i) {
+      if (label[i] >= 0) {
+        ClusterInfo& c = clusters[label[i]];
+        c.top_m = std::max(c.top_m, d.ground.Height(voxels[i].cast<double>()));
+      }
+    }
+    size_t kept_voxels = 0;
+    d.clusters_found = static_cast<int>(clusters.size());
+    for (ClusterInfo& c : clusters) {
+      if (c.size < p.cluster_min_points) {
+        ++d.clusters_dropped_small;
+      } else if (c.size > p.cluster_max_points) {
+        ++d.clusters_dropped_large;
+      } else if (c.top_m < p.min_obstacle_height_m) {
+        ++d.clusters_dropped_low;
+      } else {
+        c.kept = true;
+        ++d.clusters_kept;
+        kept_voxels += c.size;
+      }
+    }
+    if (!log.End("euclidean_clusters", kept_voxels, internal::NoClusterWhy(d, p))) {
+      return Done();
+    }
+
+    // radius searches outwards from the centre of the near edge
+    int chosen = Search(clusters, &d);
+    if (!log.End("radius_search", chosen >= 0 ? static_cast<size_t>(clusters[chosen].size) : 0,
+                 "no kept cluster within any search location")) {
+      return Done();
+    }
+
+    // box and key points
+    std::vector<Eigen::Vector3f> object;
+    object.reserve(clusters[chosen].size);
+    for (size_t i = 0; i < voxels.size(); ++i) {
+      if (label[i] == chosen) object.push_back(voxels[i]);
+    }
+    internal::FinishDetection(object, &log, &d);
+    Done();
+  }
+
+  // the first search location with a kept cluster's voxel within the radius picks its cluster
+  int Search(const std::vector<ClusterInfo>& clusters, Detection* d) {
+    // kept voxels' footprints, grouped by cluster, with each cluster's bounds
+    struct Bounds {
+      float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
+      std::vector<Eigen::Vector2f> pts;
+    };
+    std::vector<Bounds> bounds(clusters.size());
+    for (size_t i = 0; i < voxels.size(); ++i) {
+      int c = label[i];
+      if (c < 0 || !clusters[c].kept) continue;
+      Bounds& b = bounds[c];
+      b.x0 = std::min(b.x0, voxels[i].x());
+      b.x1 = std::max(b.x1, voxels[i].x());
+      b.y0 = std::min(b.y0, voxels[i].y());
+      b.y1 = std::max(b.y1, voxels[i].y());
+      b.pts.emplace_back(voxels[i].x(), voxels[i].y());
+    }
+
+    // search locations nearest first
+    const float r = static_cast<float>(p.search_radius_m);
+    for (size_t k = 0; k < centres.size(); ++k) {
+      Eigen::Vector2f c = centres[k].cast<float>();
+      int best = -1;
+      float best_d2 = r * r;
+      for (size_t id = 0; id < bounds.size(); ++id) {
+        const Bounds& b = bounds[id];
+        if (b.pts.empty()) continue;
+        float gx = std::max({b.x0 - c.x(), 0.0f, c.x() - b.x1});
+        float gy = std::max({b.y0 - c.y(), 0.0f, c.y() - b.y1});
+        if (gx * gx + gy * gy > best_d2) continue;
+        for (const Eigen::Vector2f& q : b.pts) {
+          float d2 = (q - c).squaredNorm();
+          if (d2 <= best_d2) {
+            best_d2 = d2;
+            best = static_cast<int>(id);
+          }
+        }
+      }
+      if (best >= 0) {
+        d->searches = static_cast<int>(k + 1);
+        return best;
+      }
+    }
+    d->searches = static_cast<int>(centres.size());
+    return -1;
+  }
+
+  void Done() { ClearGrid(); }
+};
+
+ObstacleDetector::ObstacleDetector(const PerceptionParams& params)
+    : impl_(std::make_unique<Impl>(params)) {}
+
+ObstacleDetector::~ObstacleDetector() = default;
+
+const PerceptionParams& ObstacleDetector::params() const { return impl_->p; }
+
+Detection ObstacleDetector::Detect(const DepthImage& depth) {
+  Detection d;
+  StageLog log(&d);
+
+  // input: valid pixels
+  size_t valid = 0;
+  const float big = std::numeric_limits<float>::max();
+  for (float z : depth.depth_m) valid += (z > 0.0f) & (z <= big);
+  if (!log.End("input", valid, "no valid depth pixel")) return d;
+
+  // passthrough while back-projecting
+  impl_->CropDepth(depth);
+  if (!log.End("passthrough", impl_->n_cropped, "no point inside the workspace")) return d;
+  impl_->Run(d, log);
+  return d;
+}
+
+Detection ObstacleDetector::Detect(const Cloud& optical,
+                                   const Eigen::Isometry3d& body_from_optical) {
+  Detection d;
+  StageLog log(&d);
+
+  // input: valid points
+  if (!log.End("input", CountValid(optical), "no valid point in the cloud")) return d;
+
+  // passthrough while transforming
+  impl_->CropCloud(optical, body_from_optical);
+  if (!log.End("passthrough", impl_->n_cropped, "no point inside the workspace")) return d;
+  impl_->Run(d, log);
+  return d;
+}
+
+Detection DetectObstacle(const DepthImage& depth, const PerceptionParams& params) {
+  ObstacleDetector detector(params);
+  return detector.Detect(depth);
+}
+
+Detection DetectObstacle(const Cloud& optical, const Eigen::Isometry3d& body_from_optical,
+                         const PerceptionParams& params) {
+  ObstacleDetector detector(params);
+  return detector.Detect(optical, body_from_optical);
+}
+
+}  // namespace legi::perception

@@ -1,0 +1,127 @@
+#include "legi/perception/perceive.h"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <vector>
+
+#include "legi/common/error.h"
+
+namespace legi::perception {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;  // radian per degree
+
+// exactly n finite numbers separated by blanks (or commas)
+std::vector<double> ParseNumbers(const std::string& text, size_t n, const std::string& option,
+                                 const std::string& expected) {
+  std::string spaced = text;
+  for (char& c : spaced) {
+    if (c == ',') c = ' ';
+  }
+  std::istringstream in(spaced);
+  std::vector<double> values;
+  std::string word;
+  while (in >> word) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(word, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != word.size() || !std::isfinite(v)) {
+      throw InputError(option, "", "'" + word + "' is not a number (expected \"" + expected +
+                                       "\")");
+    }
+    values.push_back(v);
+  }
+  if (values.size() != n) {
+    throw InputError(option, "", "expected " + std::to_string(n) + " numbers \"" + expected +
+                                     "\", got " + std::to_string(values.size()));
+  }
+  return values;
+}
+
+}  // namespace
+
+CameraPose WeaverD435Pose() {
+  CameraPose pose;
+  pose.x_m = 0.19;
+  pose.z_m = 0.20;
+  pose.pitch_rad = 60 * kDeg;
+  return pose;
+}
+
+Eigen::Isometry3d BodyFromOptical(const CameraPose& pose) {
+  // camera body frame in the robot body frame (REP 103 roll, pitch, yaw)
+  Eigen::Matrix3d body_from_camera =
+      (Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(pose.pitch_rad, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(pose.roll_rad, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+
+  // optical axes in the camera body frame: x_opt = -y_cam, y_opt = -z_cam, z_opt = x_cam
+  Eigen::Matrix3d camera_from_optical;
+  camera_from_optical.col(0) = -Eigen::Vector3d::UnitY();
+  camera_from_optical.col(1) = -Eigen::Vector3d::UnitZ();
+  camera_from_optical.col(2) = Eigen::Vector3d::UnitX();
+
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = body_from_camera * camera_from_optical;
+  t.translation() = Eigen::Vector3d(pose.x_m, pose.y_m, pose.z_m);
+  return t;
+}
+
+CameraPose ParseCameraPose(const std::string& text, const std::string& option) {
+  std::vector<double> v = ParseNumbers(text, 6, option, "x y z roll pitch yaw");
+  CameraPose pose;
+  pose.x_m = v[0];
+  pose.y_m = v[1];
+  pose.z_m = v[2];
+  pose.roll_rad = v[3] * kDeg;
+  pose.pitch_rad = v[4] * kDeg;
+  pose.yaw_rad = v[5] * kDeg;
+  return pose;
+}
+
+Workspace ParseWorkspace(const std::string& text, const std::string& option) {
+  std::vector<double> v = ParseNumbers(text, 6, option, "xmin xmax ymin ymax zmin zmax");
+  if (!(v[0] < v[1] && v[2] < v[3] && v[4] < v[5])) {
+    throw InputError(option, "", "every min must be below its max");
+  }
+  Workspace w;
+  w.x_min_m = v[0];
+  w.x_max_m = v[1];
+  w.y_min_m = v[2];
+  w.y_max_m = v[3];
+  w.z_min_m = v[4];
+  w.z_max_m = v[5];
+  return w;
+}
+
+void SaveInputCloud(const Cloud& cloud, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw RunError(dir + ": cannot create the directory: " + ec.message());
+  SavePcd(cloud, (std::filesystem::path(dir) / "input.pcd").string());
+}
+
+Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pose,
+                      const std::string& workspace, PerceptionParams params,
+                      const std::string& save_cloud_dir) {
+  // every option first, then the file: bad input writes nothing
+  CameraPose pose = camera_pose.empty() ? WeaverD435Pose() : ParseCameraPose(camera_pose);
+  if (!workspace.empty()) params.workspace = ParseWorkspace(workspace);
+  scenario::ValidatePerceptionParams(params, workspace.empty() ? "perception" : "--workspace",
+                                     "");
+  Cloud cloud = LoadPcd(pcd_file);
+
+  // detect, then save the input as it was read
+  ObstacleDetector detector(params);
+  Detection detection = detector.Detect(cloud, BodyFromOptical(pose));
+  if (!save_cloud_dir.empty()) SaveInputCloud(cloud, save_cloud_dir);
+  return detection;
+}
+
+}  // namespace legi::perception
