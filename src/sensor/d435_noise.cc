@@ -1,6 +1,7 @@
 #include "legi/sensor/d435_noise.h"
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace legi::sensor {
@@ -8,31 +9,75 @@ namespace {
 
 constexpr double kReferenceWidthPx = 848;  // pixel, the mode that f * B is given for
 
-// standard normal deviates two at a time (Marsaglia's polar method) from a legi::Rng
-class NormalPairs {
+// inverse of the standard normal CDF (P. J. Acklam's rational approximation, relative error
+// 1.15e-9), for p in (0, 1)
+double InverseNormalCdf(double p) {
+  static const double a[6] = {-3.969683028665376e+01, 2.209460984245205e+02,
+                              -2.759285104469687e+02, 1.383577518672690e+02,
+                              -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[5] = {-5.447609879822406e+01, 1.615858368580409e+02,
+                              -1.556989798598866e+02, 6.680131188771972e+01,
+                              -1.328068155288572e+01};
+  static const double c[6] = {-7.784894002430293e-03, -3.223964580411365e-01,
+                              -2.400758277161838e+00, -2.549732539343734e+00,
+                              4.374664141464968e+00, 2.938163982698783e+00};
+  static const double d[4] = {7.784695709041462e-03, 3.224671290700398e-01,
+                              2.445134137142996e+00, 3.754408661907416e+00};
+  const double lo = 0.02425;
+  if (p < lo || p > 1 - lo) {
+    double q = std::sqrt(-2 * std::log(p < lo ? p : 1 - p));
+    double x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+               ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+    return p < lo ? x : -x;
+  }
+  double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+}
+
+// standard normal deviates by inverse transform: a table of the inverse CDF at 2048 quantiles,
+// linear in between, exact in the outermost bins (tails beyond 3.3 sigma); two deviates from
+// 26 bits each of one legi::Rng draw. Several times faster than Box-Muller: no log per pixel.
+class FastNormal {
  public:
-  explicit NormalPairs(Rng& rng) : rng_(rng) {}
+  explicit FastNormal(Rng& rng) : rng_(rng) {}
   double Next() {
     if (has_spare_) {
       has_spare_ = false;
-      return spare_;
+      return FromBits(spare_);
     }
-    double x, y, s;
-    do {
-      x = 2 * rng_.Uniform() - 1;
-      y = 2 * rng_.Uniform() - 1;
-      s = x * x + y * y;
-    } while (s >= 1 || s == 0);
-    double f = std::sqrt(-2 * std::log(s) / s);
-    spare_ = y * f;
+    const auto bits = static_cast<uint64_t>(rng_.Uniform() * 0x1.0p53);  // 53 random bits
+    spare_ = static_cast<uint32_t>(bits & kMask);
     has_spare_ = true;
-    return x * f;
+    return FromBits(static_cast<uint32_t>((bits >> kBits) & kMask));
   }
 
  private:
+  static constexpr int kBits = 26;                 // bits per deviate
+  static constexpr uint32_t kMask = (1u << kBits) - 1;
+  static constexpr int kBins = 2048;               // table resolution
+  static constexpr int kFracBits = kBits - 11;     // 2^11 = kBins
+
+  static const std::vector<double>& Table() {
+    static const std::vector<double> t = [] {
+      std::vector<double> v(kBins + 1, 0.0);
+      for (int i = 1; i < kBins; ++i) v[i] = InverseNormalCdf(static_cast<double>(i) / kBins);
+      return v;
+    }();
+    return t;
+  }
+
+  static double FromBits(uint32_t u) {
+    const uint32_t i = u >> kFracBits;
+    if (i == 0 || i == kBins - 1) return InverseNormalCdf((u + 0.5) * 0x1.0p-26);
+    const double f = (u & ((1u << kFracBits) - 1)) * (1.0 / (1u << kFracBits));
+    const std::vector<double>& t = Table();
+    return t[i] + f * (t[i + 1] - t[i]);
+  }
+
   Rng& rng_;
   bool has_spare_ = false;
-  double spare_ = 0;
+  uint32_t spare_ = 0;
 };
 
 }  // namespace
@@ -79,9 +124,11 @@ void ApplyD435Noise(const scenario::DepthNoiseParams& p, Rng& rng, DepthImage* i
   }
 
   // axial noise, quantisation, range limits and the dead band, pixel by pixel
-  NormalPairs normal(rng);
+  FastNormal normal(rng);
   const double fb_px_m = FocalBaselinePxM(p, w);
   const double k_sigma = p.subpixel / fb_px_m;  // 1 / metre
+  const bool quantise = p.depth_unit_m > 0;
+  const double per_unit = quantise ? 1 / p.depth_unit_m : 0;  // 1 / metre
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const size_t i = static_cast<size_t>(v) * w + u;
@@ -89,11 +136,14 @@ void ApplyD435Noise(const scenario::DepthNoiseParams& p, Rng& rng, DepthImage* i
       if (z_true <= 0) continue;
       double zi = z[i];
       if (p.axial && p.subpixel > 0) zi += k_sigma * z_true * z_true * normal.Next();
-      if (p.depth_unit_m > 0) zi = std::round(zi / p.depth_unit_m) * p.depth_unit_m;
+      // round half up (zi > 0 where it matters; negative values are invalid below anyway)
+      if (quantise && zi > 0) {
+        zi = static_cast<double>(static_cast<int64_t>(zi * per_unit + 0.5)) * p.depth_unit_m;
+      }
       bool invalid = (p.min_depth_m > 0 && zi < p.min_depth_m) ||
                      (p.max_depth_m > 0 && zi > p.max_depth_m) || zi <= 0;
       // the right imager is B to the right: it cannot see left columns closer than f*B/z
-      if (p.dead_band && u < fb_px_m / z_true) invalid = true;
+      if (p.dead_band && u * z_true < fb_px_m) invalid = true;
       z[i] = invalid ? 0.0f : static_cast<float>(zi);
     }
   }

@@ -16,7 +16,8 @@ namespace {
 struct RobotWorld {
   scenario::Scenario s;
   std::unique_ptr<sim::Simulation> sim;
-  explicit RobotWorld(const std::string& file) : s(scenario::LoadScenario(legi::test::Source(file))) {
+  explicit RobotWorld(const std::string& file)
+      : s(scenario::LoadScenario(legi::test::Source(file))) {
     Rng rng(s.seed);
     auto w = sim::BuildWorld(s, sim::ModelFiles::Default(), rng);
     sim = std::make_unique<sim::Simulation>(
@@ -57,7 +58,6 @@ TEST(Camera, Object2CarpetShowsTheBoxAtTheRightDepth) {
 
   // the box's true pose (world), then points of its top face and of the floor beyond it,
   // projected through body_from_optical and the intrinsics; the rendered depth matches
-  const mjModel* m = sim.model();
   const mjData* d = sim.data();
   const int box = sim.object_bodies()[0];
   const int base = sim.robot().root_body;

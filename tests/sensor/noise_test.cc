@@ -122,8 +122,12 @@ TEST(Noise, DeadBandAtTheLeftEdge) {
     const double band = FocalBaselinePxM(c.noise, kW) / h;
     for (int v = 0; v < kH; ++v) {
       for (int u = 0; u < 60; ++u) {
-        if (u < band - 0.5) ASSERT_EQ(im.at(u, v), 0.0f) << u << " " << v << " at " << h;
-        if (u > band + 0.5) ASSERT_GT(im.at(u, v), 0.0f) << u << " " << v << " at " << h;
+        if (u < band - 0.5) {
+          ASSERT_EQ(im.at(u, v), 0.0f) << u << " " << v << " at " << h;
+        }
+        if (u > band + 0.5) {
+          ASSERT_GT(im.at(u, v), 0.0f) << u << " " << v << " at " << h;
+        }
       }
       ASSERT_GT(im.at(kW - 1, v), 0.0f);  // not on the right edge
     }
@@ -140,7 +144,8 @@ TEST(Noise, BelowMinimumDepthIsInvalid) {
   DepthImage ok = Frame(0.25, c, 1);
   for (float z : ok.depth_m) ASSERT_NEAR(z, 0.25, 1e-3);
   // a box top 0.12 m under the camera invalid, the floor around it valid
-  DepthImage box = Frame(0.4, c, 1, "<geom type=\"box\" pos=\"0 0 0.14\" size=\"0.03 0.03 0.14\"/>");
+  DepthImage box =
+      Frame(0.4, c, 1, "<geom type=\"box\" pos=\"0 0 0.14\" size=\"0.03 0.03 0.14\"/>");
   EXPECT_EQ(box.at(kW / 2, kH / 2), 0.0f);
   EXPECT_NEAR(box.at(10, 10), 0.4, 1e-3);
   // switched off: valid again
@@ -178,7 +183,9 @@ TEST(Noise, FlyingPixelsAtDepthEdges) {
   c.noise.flying_probability = 0;
   DepthImage none = Frame(1.0, c, 1, box);
   double diff = 0;
-  for (size_t i = 0; i < none.depth_m.size(); ++i) diff += std::abs(none.depth_m[i] - ideal.depth_m[i]);
+  for (size_t i = 0; i < none.depth_m.size(); ++i) {
+    diff += std::abs(none.depth_m[i] - ideal.depth_m[i]);
+  }
   EXPECT_LT(diff, 1e-3);
 }
 

@@ -90,7 +90,8 @@ TEST(Render, BoxDeprojectsToItsPositionThroughTheIntrinsics) {
 
 TEST(Render, HalfPixelConventionOnACentredBox) {
   // a box centred on the optical axis covers columns symmetric about cx = W / 2 - 0.5
-  test::World w(test::DownWorld(1.0, "<geom type=\"box\" pos=\"0 0 0.25\" size=\"0.1 0.05 0.05\"/>"));
+  test::World w(
+      test::DownWorld(1.0, "<geom type=\"box\" pos=\"0 0 0.25\" size=\"0.1 0.05 0.05\"/>"));
   DepthRenderer r(w.model.get(), w.camera, kW, kH);
   std::vector<float> depth;
   r.Render(w.model.get(), w.data.get(), &depth);
