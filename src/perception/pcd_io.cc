@@ -35,7 +35,27 @@ Cloud LoadPcd(const std::string& path) {
   {
     QuietPcl quiet;
     pcl::PCDReader reader;
+
+    // the header first: PCL 1.13's read() crashes on some files that are not .pcd at all
+    Eigen::Vector4f origin;
+    Eigen::Quaternionf orientation;
+    int version = 0, data_type = -1;
+    unsigned int data_idx = 0;
+    pcl::PCLPointCloud2 header;
     int rc = -1;
+    try {
+      rc = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
+    } catch (const std::exception& e) {
+      throw InputError(path, "", std::string("not a .pcd file: ") + e.what());
+    }
+    if (rc < 0 || header.fields.empty() || data_type < 0 || data_type > 2) {
+      throw InputError(path, "", "not a .pcd file (no valid header)");
+    }
+    if (static_cast<size_t>(header.width) * header.height == 0) {
+      throw InputError(path, "", "the .pcd file holds no points");
+    }
+
+    // then the data
     try {
       rc = reader.read(path, blob);
     } catch (const std::exception& e) {

@@ -1,0 +1,234 @@
+// The pipeline on ray-cast frames of Weaver's D435 (848 x 480, fovy 58 deg, the pose in
+// models/weaver/weaver.xml) against the exact geometry that made them.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "legi/perception/obstacle_detector.h"
+#include "legi/perception/synthetic_scene.h"
+
+namespace legi::perception {
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+constexpr double kFloorZ = -0.215;  // body frame, metre
+
+DepthImage Frame(const std::vector<SceneBox>& boxes) {
+  SyntheticScene scene;
+  scene.floor_z_m = kFloorZ;
+  scene.boxes = boxes;
+  return RayCast(scene, PinholeIntrinsics(848, 480, 58), WeaverBodyFromOptical());
+}
+
+// the paper's Object 2 and 3: 300 (along y) x 224 (along x) x 115 mm at (0.36, -0.03)
+SceneBox PaperBox(double yaw_rad = 0, double x = 0.36, double y = -0.03) {
+  return BoxOnFloor(x, y, 0.224, 0.300, 0.115, yaw_rad, kFloorZ);
+}
+
+Box Truth(const SceneBox& b) {
+  Box t;
+  t.center_m = b.center_m;
+  t.size_m = b.size_m;
+  t.yaw_rad = b.yaw_rad;
+  return t;
+}
+
+std::vector<std::string> StageNames(const Detection& d) {
+  std::vector<std::string> names;
+  for (const Stage& s : d.stages) names.push_back(s.name);
+  return names;
+}
+
+class PaperBoxTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(PaperBoxTest, BoxAndKeyPointFiveMatchTheTruth) {
+  SceneBox object = PaperBox(GetParam() * kDeg);
+  Detection d = DetectObstacle(Frame({object}));
+  ASSERT_TRUE(d.detected) << d.failure;
+  Box truth = Truth(object);
+
+  // centre within 1 cm, size within 1.5 cm, yaw within 2 deg
+  EXPECT_LT((d.box.center_m - truth.center_m).norm(), 0.01)
+      << d.box.center_m.transpose() << " vs " << truth.center_m.transpose();
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(d.box.size_m[a], truth.size_m[a], 0.015) << a;
+  EXPECT_NEAR(d.box.yaw_rad, truth.yaw_rad, 2 * kDeg);
+
+  // key point 5 (left back centre) within 1.5 cm; the others within 1.5 cm too
+  auto want = KeyPoints(truth);
+  EXPECT_LT((d.key_points_m[kLeftBackCentre] - want[kLeftBackCentre]).norm(), 0.015);
+  for (int k = 0; k < kNumKeyPoints; ++k) {
+    EXPECT_LT((d.key_points_m[k] - want[k]).norm(), 0.015) << "key point " << k + 1;
+  }
+
+  // the floor was found and removed
+  EXPECT_TRUE(d.ground_found);
+  EXPECT_NEAR(d.ground.ZAt(0.36, -0.03), kFloorZ, 0.003);
+  EXPECT_EQ(d.clusters_kept, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Yaw, PaperBoxTest, ::testing::Values(0.0, 12.0, -25.0));
+
+TEST(KeyPoints, FollowTheirDefinition) {
+  Box b;
+  b.center_m = {0.4, 0.0, -0.1};
+  b.size_m = {0.2, 0.3, 0.1};
+  auto k = KeyPoints(b);
+  EXPECT_TRUE(k[kFrontTopCentre].isApprox(Eigen::Vector3d(0.3, 0.0, -0.05)));
+  EXPECT_TRUE(k[kFrontCentre].isApprox(Eigen::Vector3d(0.3, 0.0, -0.1)));
+  EXPECT_TRUE(k[kRightCentre].isApprox(Eigen::Vector3d(0.4, -0.15, -0.1)));
+  EXPECT_TRUE(k[kLeftCentre].isApprox(Eigen::Vector3d(0.4, 0.15, -0.1)));
+  EXPECT_TRUE(k[kLeftBackCentre].isApprox(Eigen::Vector3d(0.5, 0.15, -0.1)));
+  b.yaw_rad = M_PI / 2 * 0.5;  // 45 deg: front face turns towards -y
+  k = KeyPoints(b);
+  EXPECT_LT(k[kFrontCentre].y(), 0);
+}
+
+TEST(Pipeline, NothingInFrontIsNotDetected) {
+  Detection d = DetectObstacle(Frame({}));
+  EXPECT_FALSE(d.detected);
+  EXPECT_TRUE(d.ground_found);
+  EXPECT_EQ(d.failed_stage, "ground_ransac");
+  EXPECT_FALSE(d.failure.empty());
+}
+
+TEST(Pipeline, ObstacleLowEnoughToStepOverIsIgnored) {
+  // 2 cm high: dropped by the size filter, and the drop is reported
+  Detection low = DetectObstacle(Frame({BoxOnFloor(0.35, 0, 0.10, 0.10, 0.02, 0, kFloorZ)}));
+  EXPECT_FALSE(low.detected);
+  EXPECT_EQ(low.failed_stage, "euclidean_clusters");
+  EXPECT_GE(low.clusters_dropped_low, 1);
+  EXPECT_NE(low.failure.find("stepped over"), std::string::npos) << low.failure;
+
+  // the same footprint 8 cm high is an obstacle
+  Detection high = DetectObstacle(Frame({BoxOnFloor(0.35, 0, 0.10, 0.10, 0.08, 0, kFloorZ)}));
+  ASSERT_TRUE(high.detected) << high.failure;
+  EXPECT_NEAR(high.box.size_m.z(), 0.08, 0.01);
+}
+
+TEST(Pipeline, TheCloserOfTwoObstaclesIsChosen) {
+  // a near one off the centre line and a far one on it, then swapped sides of the robot
+  for (double side : {1.0, -1.0}) {
+    SceneBox near = BoxOnFloor(0.30, side * 0.13, 0.10, 0.10, 0.10, 0, kFloorZ);
+    SceneBox far = BoxOnFloor(0.52, -side * 0.02, 0.10, 0.12, 0.10, 0, kFloorZ);
+    Detection d = DetectObstacle(Frame({near, far}));
+    ASSERT_TRUE(d.detected) << d.failure;
+    EXPECT_EQ(d.clusters_kept, 2);
+    EXPECT_LT((d.box.center_m.head<2>() - near.center_m.head<2>()).norm(), 0.01) << side;
+
+    // and with the near one moved back, the other is chosen
+    near.center_m.x() = 0.60;
+    Detection e = DetectObstacle(Frame({near, far}));
+    ASSERT_TRUE(e.detected) << e.failure;
+    EXPECT_LT((e.box.center_m.head<2>() - far.center_m.head<2>()).norm(), 0.01) << side;
+  }
+}
+
+TEST(Pipeline, EmptyFrameFailsAtInput) {
+  DepthImage empty = Frame({});
+  std::fill(empty.depth_m.begin(), empty.depth_m.end(), 0.0f);
+  Detection d = DetectObstacle(empty);
+  EXPECT_FALSE(d.detected);
+  EXPECT_EQ(d.failed_stage, "input");
+  Detection r = ReferenceDetectObstacle(empty);
+  EXPECT_EQ(r.failed_stage, "input");
+}
+
+TEST(Pipeline, NothingInTheWorkspaceFailsAtPassthrough) {
+  DepthImage frame = Frame({PaperBox()});
+  PerceptionParams p;
+  p.workspace.x_min_m = 1.5;  // beyond everything the camera sees
+  p.workspace.x_max_m = 2.0;
+  Detection d = DetectObstacle(frame, p);
+  EXPECT_FALSE(d.detected);
+  EXPECT_EQ(d.failed_stage, "passthrough");
+  EXPECT_EQ(ReferenceDetectObstacle(frame, p).failed_stage, "passthrough");
+}
+
+TEST(Pipeline, NoLevelPlaneFailsAtGround) {
+  // a wall taller than the workspace and the floor cropped away: only a vertical plane is left
+  PerceptionParams p;
+  p.workspace.z_min_m = -0.15;
+  DepthImage frame = Frame({BoxOnFloor(0.40, 0, 0.10, 1.5, 0.60, 0, kFloorZ)});
+  Detection d = DetectObstacle(frame, p);
+  EXPECT_FALSE(d.detected);
+  EXPECT_FALSE(d.ground_found);
+  EXPECT_EQ(d.failed_stage, "ground_ransac");
+  EXPECT_NE(d.failure.find("no plane"), std::string::npos) << d.failure;
+  Detection r = ReferenceDetectObstacle(frame, p);
+  EXPECT_EQ(r.failed_stage, "ground_ransac");
+}
+
+TEST(Pipeline, AgreesWithTheReference) {
+  for (double yaw_deg : {0.0, 15.0}) {
+    DepthImage frame = Frame({PaperBox(yaw_deg * kDeg)});
+    Detection ours = DetectObstacle(frame);
+    Detection ref = ReferenceDetectObstacle(frame);
+    ASSERT_TRUE(ours.detected) << ours.failure;
+    ASSERT_TRUE(ref.detected) << ref.failure;
+    for (int k = 0; k < kNumKeyPoints; ++k) {
+      EXPECT_LT((ours.key_points_m[k] - ref.key_points_m[k]).norm(), 0.005) << "key point " << k + 1;
+    }
+    // the same stages; the reference voxelizes before it crops
+    std::vector<std::string> a = StageNames(ours), b = StageNames(ref);
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST(Pipeline, ReusedDetectorGivesTheSameAnswer) {
+  DepthImage a = Frame({PaperBox()});
+  DepthImage b = Frame({BoxOnFloor(0.30, 0.10, 0.10, 0.10, 0.10, 0, kFloorZ)});
+  ObstacleDetector detector;
+  Detection first = detector.Detect(a);
+  detector.Detect(b);
+  Detection again = detector.Detect(a);
+  ASSERT_TRUE(first.detected);
+  ASSERT_TRUE(again.detected);
+  EXPECT_EQ(first.key_points_m, again.key_points_m);
+  EXPECT_EQ(first.object_points_m.size(), again.object_points_m.size());
+}
+
+TEST(Pipeline, CloudInputMatchesDepthInput) {
+  DepthImage frame = Frame({PaperBox()});
+  Detection from_depth = DetectObstacle(frame);
+  Detection from_cloud = DetectObstacle(CloudFromDepth(frame), frame.body_from_optical);
+  ASSERT_TRUE(from_cloud.detected);
+  for (int k = 0; k < kNumKeyPoints; ++k) {
+    EXPECT_LT((from_depth.key_points_m[k] - from_cloud.key_points_m[k]).norm(), 1e-4);
+  }
+}
+
+TEST(Pipeline, JsonHasTheDesignFields) {
+  Detection d = DetectObstacle(Frame({PaperBox()}));
+  nlohmann::json j = d.ToJson();
+  EXPECT_TRUE(j["detected"].get<bool>());
+  EXPECT_EQ(j["bbox"]["center_m"].size(), 3u);
+  EXPECT_EQ(j["bbox"]["size_m"].size(), 3u);
+  EXPECT_NEAR(j["bbox"]["yaw_deg"].get<double>(), 0.0, 2.0);
+  ASSERT_EQ(j["key_points_m"].size(), 5u);
+  EXPECT_NEAR(j["key_points_m"][4][0].get<double>(), d.key_points_m[4].x(), 1e-12);
+  for (const char* stage : {"input", "passthrough", "voxel_grid", "ground_ransac",
+                            "euclidean_clusters", "radius_search", "bounding_box", "key_points"}) {
+    EXPECT_TRUE(j["stage_ms"].contains(stage)) << stage;
+    EXPECT_TRUE(j["points"].contains(stage)) << stage;
+  }
+  EXPECT_GT(j["points"]["passthrough"].get<size_t>(), j["points"]["voxel_grid"].get<size_t>());
+  nlohmann::json none = DetectObstacle(Frame({})).ToJson();
+  EXPECT_FALSE(none["detected"].get<bool>());
+  EXPECT_TRUE(none["bbox"].is_null());
+}
+
+TEST(Pipeline, PixelStrideKeepsTheBox) {
+  PerceptionParams p;
+  p.pixel_stride = 2;
+  SceneBox object = PaperBox();
+  Detection d = DetectObstacle(Frame({object}), p);
+  ASSERT_TRUE(d.detected);
+  EXPECT_LT((d.box.center_m - object.center_m).norm(), 0.01);
+  EXPECT_LT(d.stages[1].points_out, DetectObstacle(Frame({object})).stages[1].points_out / 3);
+}
+
+}  // namespace
+}  // namespace legi::perception
