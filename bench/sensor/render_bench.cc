@@ -125,9 +125,15 @@ BENCHMARK_CAPTURE(BM_D435Noise, quantisation, std::string("quantisation"))
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
+    // the median over repetitions when there are any, else the single run; unit: ms
     for (const auto& r : runs) {
-      if (r.run_type == Run::RT_Iteration && !r.error_occurred) {
-        ms_[r.benchmark_name()] = r.GetAdjustedRealTime();  // in the run's unit (ms)
+      if (r.error_occurred) continue;
+      const std::string key = r.run_name.str();
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+        ms_[key] = r.GetAdjustedRealTime();
+        median_[key] = true;
+      } else if (r.run_type == Run::RT_Iteration && !median_[key]) {
+        ms_[key] = r.GetAdjustedRealTime();
       }
     }
     ConsoleReporter::ReportRuns(runs);
@@ -144,6 +150,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
  private:
   std::map<std::string, double> ms_;
+  std::map<std::string, bool> median_;
 };
 
 }  // namespace

@@ -28,16 +28,22 @@ DepthRenderer::DepthRenderer(const mjModel* m, int camera_id, int width_px, int 
   if (width_px <= 0 || height_px <= 0) throw RunError("depth renderer: empty image size");
 
   // the context's offscreen buffer follows the model's <visual>; adjust a copy where needed
+  // (sensor settings: a buffer of exactly the image's size, not multisampled)
   const bool too_small = m->vis.global.offwidth < width_px || m->vis.global.offheight < height_px;
+  const bool other_size = m->vis.global.offwidth != width_px || m->vis.global.offheight != height_px;
   const bool multisampled = m->vis.quality.offsamples != 0;
   std::unique_ptr<mjModel, ModelCopyDeleter> adjusted;
   const mjModel* for_context = m;
-  if (too_small || (options_.sensor_settings && multisampled)) {
+  if (too_small || (options_.sensor_settings && (multisampled || other_size))) {
     adjusted.reset(mj_copyModel(nullptr, m));
     if (!adjusted) throw RunError("depth renderer: cannot copy the model");
     adjusted->vis.global.offwidth = std::max(width_px, m->vis.global.offwidth);
     adjusted->vis.global.offheight = std::max(height_px, m->vis.global.offheight);
-    if (options_.sensor_settings) adjusted->vis.quality.offsamples = 0;
+    if (options_.sensor_settings) {
+      adjusted->vis.global.offwidth = width_px;
+      adjusted->vis.global.offheight = height_px;
+      adjusted->vis.quality.offsamples = 0;
+    }
     for_context = adjusted.get();
   }
 
