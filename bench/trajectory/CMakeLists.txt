@@ -1,0 +1,1 @@
+legi_add_bench(trajectory_bench SOURCES trajectory_bench.cc LIBS legi_trajectory)
