@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "legi/trajectory/orientation.h"
 
@@ -102,7 +103,12 @@ INSTANTIATE_TEST_SUITE_P(Limits, TrajectoryLimitsTest,
                          testing::Values(MotionLimits{0.2, 1.0, 1.5, 6.0},
                                          MotionLimits{0.05, 0.2, 1.5, 6.0},
                                          MotionLimits{0.5, 4.0, 1.5, 6.0},
-                                         MotionLimits{1.0, 0.5, 1.5, 6.0}));
+                                         MotionLimits{1.0, 0.5, 1.5, 6.0}),
+                         [](const testing::TestParamInfo<MotionLimits>& info) {
+                           const MotionLimits& l = info.param;
+                           return "v" + std::to_string(int(l.v_max_mps * 100)) + "cmps_a" +
+                                  std::to_string(int(l.a_max_mps2 * 100)) + "cmps2";
+                         });
 
 TEST(TrajectoryTest, StartsAndEndsAtRestAndMeetsEverySegmentEnd) {
   Trajectory traj = Trajectory::Build(kStart, Down(), PushSequence());
