@@ -65,6 +65,7 @@ struct ObstacleDetector::Impl {
   // passthrough output, body frame, and the voxel cell of each point
   std::vector<Eigen::Vector3f> cropped;
   std::vector<int32_t> cropped_cell;
+  std::vector<float> column_a;  // (u - cx) / fx of each image column
   size_t n_cropped = 0;
 
   // dense voxel grid over the workspace, padded by the cluster reach: cell -> slot (-1 empty)
@@ -150,13 +151,16 @@ struct ObstacleDetector::Impl {
     size_t n = 0;
 
     // ray of pixel (u, v) in the body frame is a_u * r.col(0) + b_v * r.col(1) + r.col(2)
+    column_a.resize(k.width);
+    for (int u = 0; u < k.width; ++u) column_a[u] = static_cast<float>((u - k.cx) / k.fx);
+    const Eigen::Vector3f c0 = r.col(0);
     for (int v = win.v0; v < win.v1; v += p.pixel_stride) {
-      Eigen::Vector3f row = static_cast<float>((v - k.cy) / k.fy) * r.col(1) + r.col(2);
+      const Eigen::Vector3f row = static_cast<float>((v - k.cy) / k.fy) * r.col(1) + r.col(2);
       const float* d_row = depth.depth_m.data() + static_cast<size_t>(v) * k.width;
       for (int u = win.u0; u < win.u1; u += p.pixel_stride) {
         float d = d_row[u];
         if (!(d >= win.z_min_m && d <= win.z_max_m)) continue;  // also drops 0 and NaN
-        Eigen::Vector3f q = d * (static_cast<float>((u - k.cx) / k.fx) * r.col(0) + row) + t;
+        Eigen::Vector3f q = d * (column_a[u] * c0 + row) + t;
         cropped[n] = q;
         n += (q.array() >= lo).all() && (q.array() <= hi).all();
       }
@@ -172,11 +176,24 @@ struct ObstacleDetector::Impl {
     Eigen::Array3f lo(w.x_min_m, w.y_min_m, w.z_min_m), hi(w.x_max_m, w.y_max_m, w.z_max_m);
     Reserve(cloud.points.size());
     size_t n = 0;
-    for (const Eigen::Vector3f& o : cloud.points) {
-      if (!Valid(o)) continue;
+    auto take = [&](const Eigen::Vector3f& o) {
+      if (!Valid(o)) return;
       Eigen::Vector3f q = r * o + t;
       cropped[n] = q;
       n += (q.array() >= lo).all() && (q.array() <= hi).all();
+    };
+
+    // organized clouds skip pixels as depth frames do; others take every point
+    bool organized = cloud.organized() &&
+                     static_cast<size_t>(cloud.width) * cloud.height == cloud.points.size();
+    if (organized && p.pixel_stride > 1) {
+      for (int v = 0; v < cloud.height; v += p.pixel_stride) {
+        for (int u = 0; u < cloud.width; u += p.pixel_stride) {
+          take(cloud.points[static_cast<size_t>(v) * cloud.width + u]);
+        }
+      }
+    } else {
+      for (const Eigen::Vector3f& o : cloud.points) take(o);
     }
     n_cropped = n;
   }
@@ -185,19 +202,33 @@ struct ObstacleDetector::Impl {
   void Voxelize() {
     slots.clear();
     for (size_t i = 0; i < n_cropped; ++i) cropped_cell[i] = CellOf(cropped[i]);
-    for (size_t i = 0; i < n_cropped; ++i) {
-      const Eigen::Vector3f& q = cropped[i];
-      int32_t& s = cell_slot[cropped_cell[i]];
+
+    // neighbouring pixels mostly share a voxel: sum runs in registers, then add them to its slot
+    auto flush = [&](int32_t cell, const Eigen::Vector3f& sum, int32_t n) {
+      int32_t& s = cell_slot[cell];
       if (s < 0) {
         s = static_cast<int32_t>(slots.size());
-        slots.push_back({0, 0, 0, 0, cropped_cell[i]});
+        slots.push_back({0, 0, 0, 0, cell});
       }
       Slot& slot = slots[s];
-      slot.sx += q.x();
-      slot.sy += q.y();
-      slot.sz += q.z();
-      ++slot.n;
+      slot.sx += sum.x();
+      slot.sy += sum.y();
+      slot.sz += sum.z();
+      slot.n += n;
+    };
+    int32_t run_cell = -1, run_n = 0;
+    Eigen::Vector3f run_sum = Eigen::Vector3f::Zero();
+    for (size_t i = 0; i < n_cropped; ++i) {
+      if (cropped_cell[i] != run_cell) {
+        if (run_n > 0) flush(run_cell, run_sum, run_n);
+        run_cell = cropped_cell[i];
+        run_sum.setZero();
+        run_n = 0;
+      }
+      run_sum += cropped[i];
+      ++run_n;
     }
+    if (run_n > 0) flush(run_cell, run_sum, run_n);
     voxels.resize(slots.size());
     for (size_t i = 0; i < slots.size(); ++i) {
       const Slot& s = slots[i];

@@ -36,7 +36,8 @@ struct Workspace {
 
 struct PerceptionParams {
   // depth image to cloud
-  int pixel_stride = 1;  // pixel; 1 uses every pixel, 2 every other row and column
+  // pixel; 1 uses every pixel, 2 every other row and column (depth frames, organized clouds)
+  int pixel_stride = 1;
 
   // passthrough: the front legs' workspace (paper); applied before the voxel grid
   Workspace workspace;
