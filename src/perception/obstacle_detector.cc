@@ -240,29 +240,32 @@ struct ObstacleDetector::Impl {
     for (const Slot& s : slots) cell_slot[s.cell] = -1;
   }
 
-  // RANSAC plane with its normal near body z; marks inliers -2 in `label`
-  bool GroundRansac(Detection* d) {
-    size_t n = voxels.size();
+  // RANSAC on the voxels in `subset`: the plane near level with the most inliers, refit by least
+  // squares on them (as PCL's optimizeCoefficients); false when it has too few
+  bool FitPlane(const std::vector<int32_t>& subset, Eigen::Vector4f* plane, int* inliers_out) {
+    size_t n = subset.size();
+    *inliers_out = 0;
+    if (n < 3) return false;
     vx.resize(n);
     vy.resize(n);
     vz.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      vx[i] = voxels[i].x();
-      vy[i] = voxels[i].y();
-      vz[i] = voxels[i].z();
+      vx[i] = voxels[subset[i]].x();
+      vy[i] = voxels[subset[i]].y();
+      vz[i] = voxels[subset[i]].z();
     }
     const float thr = static_cast<float>(p.ground_distance_m);
     const double cos_tilt = std::cos(p.ground_max_tilt_rad);
+    auto inlier = [&](const Eigen::Vector4f& m, size_t i) {
+      return std::abs(m[0] * vx[i] + m[1] * vy[i] + m[2] * vz[i] + m[3]) <= thr;
+    };
     auto count = [&](const Eigen::Vector4f& m) {
       int c = 0;
-      for (size_t i = 0; i < n; ++i) {
-        c += std::abs(m[0] * vx[i] + m[1] * vy[i] + m[2] * vz[i] + m[3]) <= thr;
-      }
+      for (size_t i = 0; i < n; ++i) c += inlier(m, i);
       return c;
     };
-    if (n < 3) return false;
 
-    // samples of three voxels; the plane through them must be near horizontal
+    // samples of three voxels; the plane through them must be near level
     std::mt19937_64 rng(p.ground_seed);
     std::uniform_int_distribution<size_t> pick(0, n - 1);
     Eigen::Vector4f best(0, 0, 1, 0);
@@ -272,14 +275,15 @@ struct ObstacleDetector::Impl {
     for (int tries = 0; valid_samples < needed && tries < 10 * p.ground_max_iterations; ++tries) {
       size_t a = pick(rng), b = pick(rng), c = pick(rng);
       if (a == b || b == c || a == c) continue;
-      Eigen::Vector3f nrm = (voxels[b] - voxels[a]).cross(voxels[c] - voxels[a]);
+      Eigen::Vector3f pa(vx[a], vy[a], vz[a]), pb(vx[b], vy[b], vz[b]), pc(vx[c], vy[c], vz[c]);
+      Eigen::Vector3f nrm = (pb - pa).cross(pc - pa);
       float len = nrm.norm();
       if (len < 1e-9f) continue;
       nrm /= len;
       if (nrm.z() < 0) nrm = -nrm;
       if (nrm.z() < cos_tilt) continue;
       ++valid_samples;
-      Eigen::Vector4f m(nrm.x(), nrm.y(), nrm.z(), -nrm.dot(voxels[a]));
+      Eigen::Vector4f m(nrm.x(), nrm.y(), nrm.z(), -nrm.dot(pa));
       int inliers = count(m);
       if (inliers > best_count) {
         best_count = inliers;
@@ -291,51 +295,84 @@ struct ObstacleDetector::Impl {
                                                  std::log(1 - w3));
       }
     }
-    if (best_count < p.ground_min_points) {
-      std::ostringstream why;
-      why << "no plane within " << p.ground_max_tilt_rad * 180 / M_PI << " deg of level with at"
-          << " least " << p.ground_min_points << " voxels (best " << best_count << " of " << n
-          << ")";
-      d->failure = why.str();
-      return false;
-    }
+    *inliers_out = best_count;
+    if (best_count < p.ground_min_points) return false;
 
-    // least-squares refit on the inliers, then the inliers of the refit (as PCL does)
+    // least-squares refit on the inliers
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     int m = 0;
     for (size_t i = 0; i < n; ++i) {
-      if (std::abs(best[0] * vx[i] + best[1] * vy[i] + best[2] * vz[i] + best[3]) <= thr) {
-        mean += voxels[i].cast<double>();
+      if (inlier(best, i)) {
+        mean += Eigen::Vector3d(vx[i], vy[i], vz[i]);
         ++m;
       }
     }
     mean /= m;
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (size_t i = 0; i < n; ++i) {
-      if (std::abs(best[0] * vx[i] + best[1] * vy[i] + best[2] * vz[i] + best[3]) <= thr) {
-        Eigen::Vector3d e = voxels[i].cast<double>() - mean;
+      if (inlier(best, i)) {
+        Eigen::Vector3d e = Eigen::Vector3d(vx[i], vy[i], vz[i]) - mean;
         cov += e * e.transpose();
       }
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
     Eigen::Vector3d nrm = eig.eigenvectors().col(0);
     if (nrm.z() < 0) nrm = -nrm;
-    if (nrm.z() >= cos_tilt) {
-      best = Eigen::Vector4f(nrm.x(), nrm.y(), nrm.z(), -nrm.dot(mean));
+    if (nrm.z() >= cos_tilt) best = Eigen::Vector4f(nrm.x(), nrm.y(), nrm.z(), -nrm.dot(mean));
+    *plane = best;
+    return true;
+  }
+
+  // The ground: the lowest near-level plane. A plane with many voxels clearly below it (a big
+  // box top seen from close by) is not the ground; fit again on what lies below, at most 3 times.
+  // Marks the ground's inliers -2 in `label`.
+  bool GroundRansac(Detection* d) {
+    const float thr = static_cast<float>(p.ground_distance_m);
+    auto height = [&](const Eigen::Vector4f& m, size_t i) {
+      return m.head<3>().dot(voxels[i]) + m[3];
+    };
+    std::vector<int32_t> subset(voxels.size());
+    for (size_t i = 0; i < subset.size(); ++i) subset[i] = static_cast<int32_t>(i);
+    Eigen::Vector4f plane;
+    int inliers = 0;
+    bool found = false;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      Eigen::Vector4f candidate;
+      int count = 0;
+      if (!FitPlane(subset, &candidate, &count)) {
+        if (!found) inliers = count;
+        break;
+      }
+      plane = candidate;
+      found = true;
+      std::vector<int32_t> below;
+      for (size_t i = 0; i < voxels.size(); ++i) {
+        if (height(plane, i) < -2 * thr) below.push_back(static_cast<int32_t>(i));
+      }
+      if (static_cast<int>(below.size()) < p.ground_min_points) break;
+      subset.swap(below);
+    }
+    if (!found) {
+      std::ostringstream why;
+      why << "no plane within " << p.ground_max_tilt_rad * 180 / M_PI << " deg of level with at"
+          << " least " << p.ground_min_points << " voxels (best " << inliers << " of "
+          << voxels.size() << ")";
+      d->failure = why.str();
+      return false;
     }
 
     // label ground and the rest
-    label.assign(n, -1);
-    int inliers = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (std::abs(best[0] * vx[i] + best[1] * vy[i] + best[2] * vz[i] + best[3]) <= thr) {
+    label.assign(voxels.size(), -1);
+    inliers = 0;
+    for (size_t i = 0; i < voxels.size(); ++i) {
+      if (std::abs(height(plane, i)) <= thr) {
         label[i] = -2;
         ++inliers;
       }
     }
     d->ground_found = true;
-    d->ground.normal_up = best.head<3>().cast<double>();
-    d->ground.offset_m = best[3];
+    d->ground.normal_up = plane.head<3>().cast<double>();
+    d->ground.offset_m = plane[3];
     d->ground_inliers = inliers;
     return true;
   }

@@ -128,6 +128,24 @@ TEST(CameraPose, BadOptionTextIsAnInputErrorNamingTheOption) {
   EXPECT_DOUBLE_EQ(w.z_min_m, -0.3);
 }
 
+TEST(Perceive, PcdEntryPointDetectsAndSavesTheInput) {
+  std::string dir = TempDir("perceive_ok");
+  std::string file = test::RealCapture("milk_cartoon_all_small_clorox.pcd");
+  Detection d = PerceivePcd(file, "0 0 0.467 -0.35 34.9 0", "0.4 0.9 -0.45 0.45 -0.1 0.4", {},
+                            dir + "/cloud");
+  EXPECT_TRUE(d.detected) << d.failure;
+  Cloud saved = LoadPcd(dir + "/cloud/input.pcd");
+  Cloud original = LoadPcd(file);
+  EXPECT_EQ(saved.size(), original.size());
+  EXPECT_EQ(CountValid(saved), CountValid(original));
+  EXPECT_EQ(d.ToJson()["key_points_m"].size(), 5u);
+
+  // the default pose (Weaver's d435) does not see this capture's floor where it expects it
+  Detection weaver = PerceivePcd(file, "", "", {});
+  EXPECT_NE(weaver.ToJson()["detected"].get<bool>(), true);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Perceive, BadOptionWritesNothing) {
   std::string dir = TempDir("perceive");
   std::string out = dir + "/cloud";

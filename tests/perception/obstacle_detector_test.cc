@@ -191,12 +191,24 @@ TEST(Pipeline, ReusedDetectorGivesTheSameAnswer) {
 }
 
 TEST(Pipeline, CloudInputMatchesDepthInput) {
-  DepthImage frame = Frame({PaperBox()});
-  Detection from_depth = DetectObstacle(frame);
-  Detection from_cloud = DetectObstacle(CloudFromDepth(frame), frame.body_from_optical);
-  ASSERT_TRUE(from_cloud.detected);
-  for (int k = 0; k < kNumKeyPoints; ++k) {
-    EXPECT_LT((from_depth.key_points_m[k] - from_cloud.key_points_m[k]).norm(), 1e-4);
+  // the default workspace, and a small one that only a window of the image can see
+  PerceptionParams small;
+  small.workspace.x_max_m = 0.55;
+  small.workspace.y_min_m = -0.25;
+  small.workspace.y_max_m = 0.20;
+  small.workspace.z_max_m = 0.0;
+  for (const PerceptionParams& p : {PerceptionParams(), small}) {
+    DepthImage frame = Frame({PaperBox()});
+    Detection from_depth = DetectObstacle(frame, p);
+    Detection from_cloud = DetectObstacle(CloudFromDepth(frame), frame.body_from_optical, p);
+    ASSERT_TRUE(from_depth.detected) << from_depth.failure;
+    ASSERT_TRUE(from_cloud.detected) << from_cloud.failure;
+    EXPECT_EQ(from_depth.stages[1].points_out, from_cloud.stages[1].points_out);  // passthrough
+    // the floor, not the top of the box that covers most of the small workspace
+    EXPECT_NEAR(from_depth.ground.ZAt(0.30, 0.0), kFloorZ, 0.005);
+    for (int k = 0; k < kNumKeyPoints; ++k) {
+      EXPECT_LT((from_depth.key_points_m[k] - from_cloud.key_points_m[k]).norm(), 1e-4);
+    }
   }
 }
 
