@@ -1,5 +1,8 @@
 #include "legi/perception/cloud.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace legi::perception {
@@ -29,6 +32,45 @@ Cloud CloudFromDepth(const DepthImage& depth) {
     }
   }
   return cloud;
+}
+
+void FlagDepthEdgesRow(const float* depth_m, int width, int height, int v, int u0, int u1,
+                       float jump_per_m, int reach_px, uint8_t* flags_row) {
+  const float* row = depth_m + static_cast<size_t>(v) * width;
+  u0 = std::max(u0, 0);
+  u1 = std::min(u1, width);
+  // a neighbour n is evidence against z when it has depth and lies more than k z away
+  auto differs = [jump_per_m](float z, float n) {
+    return (n > 0.0f) & (std::abs(z - n) > jump_per_m * z);
+  };
+  for (int r = 1; r <= reach_px; ++r) {
+    // along the column, when both neighbours are in the image
+    if (v - r >= 0 && v + r < height) {
+      const float* up = row - static_cast<ptrdiff_t>(r) * width;
+      const float* down = row + static_cast<ptrdiff_t>(r) * width;
+      for (int u = u0; u < u1; ++u) {
+        const float z = row[u];
+        flags_row[u] |= static_cast<uint8_t>(differs(z, up[u]) & differs(z, down[u]));
+      }
+    }
+    // along the row
+    const int a = std::max(u0, r), b = std::min(u1, width - r);
+    for (int u = a; u < b; ++u) {
+      const float z = row[u];
+      flags_row[u] |= static_cast<uint8_t>(differs(z, row[u - r]) & differs(z, row[u + r]));
+    }
+  }
+}
+
+std::vector<uint8_t> DepthEdgeMask(const std::vector<float>& depth_m, int width, int height,
+                                   double jump_per_m, int reach_px) {
+  std::vector<uint8_t> mask(depth_m.size(), 0);
+  if (static_cast<size_t>(width) * height != depth_m.size()) return mask;
+  for (int v = 0; v < height; ++v) {
+    FlagDepthEdgesRow(depth_m.data(), width, height, v, 0, width, static_cast<float>(jump_per_m),
+                      reach_px, mask.data() + static_cast<size_t>(v) * width);
+  }
+  return mask;
 }
 
 Cloud Transformed(const Cloud& cloud, const Eigen::Isometry3d& to_from) {

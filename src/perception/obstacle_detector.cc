@@ -66,7 +66,10 @@ struct ObstacleDetector::Impl {
   std::vector<Eigen::Vector3f> cropped;
   std::vector<int32_t> cropped_cell;
   std::vector<float> column_a;  // (u - cx) / fx of each image column
+  std::vector<uint8_t> edge_row;   // flying-pixel flags of one image row
+  std::vector<float> cloud_depth;  // optical z of an organized cloud (0: no point)
   size_t n_cropped = 0;
+  int edge_dropped = 0;            // pixels in the workspace the depth-edge filter removed
 
   // dense voxel grid over the workspace, padded by the cluster reach: cell -> slot (-1 empty)
   int pad = 0, nx = 0, ny = 0, nz = 0;
@@ -154,7 +157,16 @@ struct ObstacleDetector::Impl {
     column_a.resize(k.width);
     for (int u = 0; u < k.width; ++u) column_a[u] = static_cast<float>((u - k.cx) / k.fx);
     const Eigen::Vector3f c0 = r.col(0);
+    const float jump = static_cast<float>(p.edge_jump_per_m);
+    edge_row.assign(k.width, 0);
+    int dropped = 0;
     for (int v = win.v0; v < win.v1; v += p.pixel_stride) {
+      // flying pixels of this row (flags stay 0 with the filter off)
+      if (p.edge_filter) {
+        std::fill(edge_row.begin() + win.u0, edge_row.begin() + win.u1, 0);
+        FlagDepthEdgesRow(depth.depth_m.data(), k.width, k.height, v, win.u0, win.u1, jump,
+                          p.edge_reach_px, edge_row.data());
+      }
       const Eigen::Vector3f row = static_cast<float>((v - k.cy) / k.fy) * r.col(1) + r.col(2);
       const float* d_row = depth.depth_m.data() + static_cast<size_t>(v) * k.width;
       for (int u = win.u0; u < win.u1; u += p.pixel_stride) {
@@ -162,10 +174,13 @@ struct ObstacleDetector::Impl {
         if (!(d >= win.z_min_m && d <= win.z_max_m)) continue;  // also drops 0 and NaN
         Eigen::Vector3f q = d * (column_a[u] * c0 + row) + t;
         cropped[n] = q;
-        n += (q.array() >= lo).all() && (q.array() <= hi).all();
+        const bool inside = (q.array() >= lo).all() && (q.array() <= hi).all();
+        dropped += inside & (edge_row[u] != 0);
+        n += inside & (edge_row[u] == 0);
       }
     }
     n_cropped = n;
+    edge_dropped = dropped;
   }
 
   // passthrough: an optical-frame cloud to body-frame points inside the workspace
@@ -176,26 +191,45 @@ struct ObstacleDetector::Impl {
     Eigen::Array3f lo(w.x_min_m, w.y_min_m, w.z_min_m), hi(w.x_max_m, w.y_max_m, w.z_max_m);
     Reserve(cloud.points.size());
     size_t n = 0;
-    auto take = [&](const Eigen::Vector3f& o) {
+    int dropped = 0;
+    auto take = [&](const Eigen::Vector3f& o, bool flying) {
       if (!Valid(o)) return;
       Eigen::Vector3f q = r * o + t;
       cropped[n] = q;
-      n += (q.array() >= lo).all() && (q.array() <= hi).all();
+      const bool inside = (q.array() >= lo).all() && (q.array() <= hi).all();
+      dropped += inside & flying;
+      n += inside & !flying;
     };
 
-    // organized clouds skip pixels as depth frames do; others take every point
+    // organized clouds: the depth-edge filter on their z, pixels skipped as in depth frames
     bool organized = cloud.organized() &&
                      static_cast<size_t>(cloud.width) * cloud.height == cloud.points.size();
-    if (organized && p.pixel_stride > 1) {
-      for (int v = 0; v < cloud.height; v += p.pixel_stride) {
-        for (int u = 0; u < cloud.width; u += p.pixel_stride) {
-          take(cloud.points[static_cast<size_t>(v) * cloud.width + u]);
+    if (organized && (p.pixel_stride > 1 || p.edge_filter)) {
+      const int w = cloud.width, h = cloud.height;
+      if (p.edge_filter) {
+        cloud_depth.resize(cloud.points.size());
+        for (size_t i = 0; i < cloud.points.size(); ++i) {
+          const float z = cloud.points[i].z();
+          cloud_depth[i] = Valid(cloud.points[i]) && z > 0 ? z : 0.0f;
+        }
+      }
+      edge_row.assign(w, 0);
+      const float jump = static_cast<float>(p.edge_jump_per_m);
+      for (int v = 0; v < h; v += p.pixel_stride) {
+        if (p.edge_filter) {
+          std::fill(edge_row.begin(), edge_row.end(), 0);
+          FlagDepthEdgesRow(cloud_depth.data(), w, h, v, 0, w, jump, p.edge_reach_px,
+                            edge_row.data());
+        }
+        for (int u = 0; u < w; u += p.pixel_stride) {
+          take(cloud.points[static_cast<size_t>(v) * w + u], edge_row[u] != 0);
         }
       }
     } else {
-      for (const Eigen::Vector3f& o : cloud.points) take(o);
+      for (const Eigen::Vector3f& o : cloud.points) take(o, false);
     }
     n_cropped = n;
+    edge_dropped = dropped;
   }
 
   // voxel grid: centroid per occupied voxel; the grid is left clean for the next frame
@@ -467,11 +501,16 @@ struct ObstacleDetector::Impl {
 
     // box and key points
     std::vector<Eigen::Vector3f> object;
+    std::vector<int> counts;
     object.reserve(clusters[chosen].size);
+    counts.reserve(clusters[chosen].size);
     for (size_t i = 0; i < voxels.size(); ++i) {
-      if (label[i] == chosen) object.push_back(voxels[i]);
+      if (label[i] == chosen) {
+        object.push_back(voxels[i]);
+        counts.push_back(slots[i].n);
+      }
     }
-    internal::FinishDetection(object, &log, &d);
+    internal::FinishDetection(object, counts, p.cluster_fringe_fraction, &log, &d);
     Done();
   }
 
@@ -545,6 +584,7 @@ Detection ObstacleDetector::Detect(const DepthImage& depth) {
 
   // passthrough while back-projecting
   impl_->CropDepth(depth);
+  d.edge_pixels_dropped = impl_->edge_dropped;
   if (!log.End("passthrough", impl_->n_cropped, "no point inside the workspace")) return d;
   impl_->Run(d, log);
   return d;
@@ -560,6 +600,7 @@ Detection ObstacleDetector::Detect(const Cloud& optical,
 
   // passthrough while transforming
   impl_->CropCloud(optical, body_from_optical);
+  d.edge_pixels_dropped = impl_->edge_dropped;
   if (!log.End("passthrough", impl_->n_cropped, "no point inside the workspace")) return d;
   impl_->Run(d, log);
   return d;

@@ -16,7 +16,11 @@
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <array>
+#include <cmath>
 #include <limits>
+#include <map>
+#include <vector>
 
 #include "legi/perception/obstacle_detector.h"
 #include "stages.h"
@@ -27,16 +31,22 @@ namespace {
 using Pcl = pcl::PointCloud<pcl::PointXYZ>;
 using internal::StageLog;
 
-// an organized PCL cloud from a depth image, as the tutorials' converters do
-Pcl::Ptr ToPcl(const DepthImage& depth) {
+// an organized PCL cloud from a depth image, as the tutorials' converters do, flying pixels
+// (the depth-edge filter over the whole image) left out
+Pcl::Ptr ToPcl(const DepthImage& depth, const PerceptionParams& params) {
   const Intrinsics& k = depth.intrinsics;
   Pcl::Ptr cloud(new Pcl(k.width, k.height));
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<uint8_t> flying(depth.depth_m.size(), 0);
+  if (params.edge_filter) {
+    flying = DepthEdgeMask(depth.depth_m, k.width, k.height, params.edge_jump_per_m,
+                           params.edge_reach_px);
+  }
   for (int v = 0; v < k.height; ++v) {
     for (int u = 0; u < k.width; ++u) {
       float d = depth.at(u, v);
       pcl::PointXYZ& p = cloud->at(u, v);
-      if (d > 0 && std::isfinite(d)) {
+      if (d > 0 && std::isfinite(d) && !flying[static_cast<size_t>(v) * k.width + u]) {
         p.x = static_cast<float>((u - k.cx) / k.fx) * d;
         p.y = static_cast<float>((v - k.cy) / k.fy) * d;
         p.z = d;
@@ -49,12 +59,28 @@ Pcl::Ptr ToPcl(const DepthImage& depth) {
   return cloud;
 }
 
-Pcl::Ptr ToPcl(const Cloud& c) {
+Pcl::Ptr ToPcl(const Cloud& c, const PerceptionParams& params) {
   Pcl::Ptr cloud(new Pcl);
   cloud->width = c.height > 1 ? c.width : static_cast<uint32_t>(c.points.size());
   cloud->height = c.height > 1 ? c.height : 1;
   cloud->points.reserve(c.points.size());
-  for (const Eigen::Vector3f& p : c.points) cloud->points.emplace_back(p.x(), p.y(), p.z());
+
+  // organized: flying pixels (the depth-edge filter on z) become holes
+  std::vector<uint8_t> flying(c.points.size(), 0);
+  if (params.edge_filter && c.organized()) {
+    std::vector<float> z(c.points.size());
+    for (size_t i = 0; i < z.size(); ++i) z[i] = Valid(c.points[i]) ? c.points[i].z() : 0.0f;
+    flying = DepthEdgeMask(z, c.width, c.height, params.edge_jump_per_m, params.edge_reach_px);
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    const Eigen::Vector3f& p = c.points[i];
+    if (flying[i]) {
+      cloud->points.emplace_back(nan, nan, nan);
+    } else {
+      cloud->points.emplace_back(p.x(), p.y(), p.z());
+    }
+  }
   cloud->is_dense = false;
   return cloud;
 }
@@ -198,10 +224,25 @@ void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
     return;
   }
 
-  // box and key points
+  // box and key points; the points in each of the cluster's voxels, counted over the input
   std::vector<Eigen::Vector3f> object;
-  for (int i : clusters[chosen]->indices) object.push_back((*above)[i].getVector3fMap());
-  internal::FinishDetection(object, &log, &d);
+  std::map<std::array<int, 3>, int> voxel_points;
+  auto leaf_of = [&](const pcl::PointXYZ& q) {
+    return std::array<int, 3>{static_cast<int>(std::floor(q.x / leaf)),
+                              static_cast<int>(std::floor(q.y / leaf)),
+                              static_cast<int>(std::floor(q.z / leaf))};
+  };
+  for (int i : clusters[chosen]->indices) {
+    object.push_back((*above)[i].getVector3fMap());
+    voxel_points[leaf_of((*above)[i])] = 0;
+  }
+  for (const pcl::PointXYZ& q : valid->points) {
+    auto it = voxel_points.find(leaf_of(q));
+    if (it != voxel_points.end()) ++it->second;
+  }
+  std::vector<int> counts;
+  for (int i : clusters[chosen]->indices) counts.push_back(voxel_points[leaf_of((*above)[i])]);
+  internal::FinishDetection(object, counts, p.cluster_fringe_fraction, &log, &d);
   return;
 }
 
@@ -210,7 +251,7 @@ void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
 Detection ReferenceDetectObstacle(const DepthImage& depth, const PerceptionParams& params) {
   Detection d;
   StageLog log(&d);
-  Reference(ToPcl(depth), depth.body_from_optical, params, d, log);
+  Reference(ToPcl(depth, params), depth.body_from_optical, params, d, log);
   return d;
 }
 
@@ -218,7 +259,7 @@ Detection ReferenceDetectObstacle(const Cloud& optical, const Eigen::Isometry3d&
                                   const PerceptionParams& params) {
   Detection d;
   StageLog log(&d);
-  Reference(ToPcl(optical), body_from_optical, params, d, log);
+  Reference(ToPcl(optical, params), body_from_optical, params, d, log);
   return d;
 }
 

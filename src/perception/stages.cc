@@ -151,10 +151,26 @@ std::string NoClusterWhy(const Detection& d, const PerceptionParams& p) {
   return out.str();
 }
 
-void FinishDetection(const std::vector<Eigen::Vector3f>& object_points_m, StageLog* log,
-                     Detection* d) {
-  d->object_points_m = object_points_m;
-  d->box = FitBox(object_points_m, d->ground);
+void FinishDetection(const std::vector<Eigen::Vector3f>& object_points_m,
+                     const std::vector<int>& points_per_voxel, double fringe_fraction,
+                     StageLog* log, Detection* d) {
+  // the sparse fringe: voxels far below the cluster's typical density
+  d->object_points_m.clear();
+  int min_count = 0;
+  if (fringe_fraction > 0 && points_per_voxel.size() == object_points_m.size() &&
+      !points_per_voxel.empty()) {
+    std::vector<int> counts = points_per_voxel;
+    std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
+    min_count = static_cast<int>(std::ceil(fringe_fraction * counts[counts.size() / 2]));
+  }
+  for (size_t i = 0; i < object_points_m.size(); ++i) {
+    if (min_count > 0 && points_per_voxel[i] < min_count) {
+      ++d->fringe_voxels_dropped;
+    } else {
+      d->object_points_m.push_back(object_points_m[i]);
+    }
+  }
+  d->box = FitBox(d->object_points_m, d->ground);
   log->End("bounding_box", 1, "");
   d->key_points_m = KeyPoints(d->box);
   log->End("key_points", kNumKeyPoints, "");
@@ -214,6 +230,8 @@ nlohmann::json Detection::ToJson() const {
                    {"dropped_large", clusters_dropped_large},
                    {"dropped_low", clusters_dropped_low}};
   j["searches"] = searches;
+  j["edge_pixels_dropped"] = edge_pixels_dropped;
+  j["fringe_voxels_dropped"] = fringe_voxels_dropped;
   return j;
 }
 

@@ -67,8 +67,11 @@ std::vector<Eigen::Vector2d> SearchCentres(const Workspace& workspace, double st
 // "clusters: ..." explanation when none is left
 std::string NoClusterWhy(const Detection& d, const PerceptionParams& p);
 
-// Box, key points and their stages, shared by both pipelines.
-void FinishDetection(const std::vector<Eigen::Vector3f>& object_points_m, StageLog* log,
-                     Detection* d);
+// Box, key points and their stages, shared by both pipelines: the cluster's voxels (centroids)
+// and the number of points in each; voxels under fringe_fraction times the median count are
+// left out of the box (counted in d->fringe_voxels_dropped).
+void FinishDetection(const std::vector<Eigen::Vector3f>& object_points_m,
+                     const std::vector<int>& points_per_voxel, double fringe_fraction,
+                     StageLog* log, Detection* d);
 
 }  // namespace legi::perception::internal

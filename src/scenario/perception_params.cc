@@ -38,6 +38,16 @@ void ReadPerceptionParams(const YAML::Node& node, const std::string& file,
   // depth image to cloud
   p->pixel_stride = IntAtLeast(r, "pixel_stride", p->pixel_stride, 1);
 
+  // depth-edge (flying pixel) filter
+  if (r.Has("edge_filter")) {
+    MapReader e(r.Node("edge_filter"), file, r.Key("edge_filter"));
+    p->edge_filter = e.Get<bool>("enabled", "true or false", p->edge_filter);
+    p->edge_jump_per_m = Positive(e, e.Key("jump_per_m"),
+                                  e.Get<double>("jump_per_m", "a number", p->edge_jump_per_m));
+    p->edge_reach_px = IntAtLeast(e, "reach_px", p->edge_reach_px, 1);
+    e.Finish();
+  }
+
   // passthrough
   if (r.Has("passthrough")) {
     MapReader w(r.Node("passthrough"), file, r.Key("passthrough"));
@@ -84,6 +94,11 @@ void ReadPerceptionParams(const YAML::Node& node, const std::string& file,
     p->min_obstacle_height_m = NonNegative(c, c.Key("min_height_m"),
                                            c.Get<double>("min_height_m", "a number",
                                                          p->min_obstacle_height_m));
+    p->cluster_fringe_fraction = c.Get<double>("fringe_fraction", "a number",
+                                               p->cluster_fringe_fraction);
+    if (!(p->cluster_fringe_fraction >= 0 && p->cluster_fringe_fraction < 1)) {
+      c.Fail(c.Key("fringe_fraction"), "must be in [0, 1)");
+    }
     c.Finish();
   }
 
@@ -124,6 +139,13 @@ void ValidatePerceptionParams(const PerceptionParams& p, const std::string& file
     throw InputError(file, key("passthrough"), "every min must be below its max");
   }
   if (p.pixel_stride < 1) throw InputError(file, key("pixel_stride"), "must be at least 1");
+  if (!(p.edge_jump_per_m > 0)) {
+    throw InputError(file, key("edge_filter.jump_per_m"), "must be positive");
+  }
+  if (p.edge_reach_px < 1) throw InputError(file, key("edge_filter.reach_px"), "must be at least 1");
+  if (!(p.cluster_fringe_fraction >= 0 && p.cluster_fringe_fraction < 1)) {
+    throw InputError(file, key("clusters.fringe_fraction"), "must be in [0, 1)");
+  }
   if (!(p.voxel_leaf_m > 0)) throw InputError(file, key("voxel_grid.leaf_m"), "must be positive");
   if (p.cluster_min_points > p.cluster_max_points) {
     throw InputError(file, key("clusters.min_points"), "must not exceed clusters.max_points");

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,20 @@ size_t CountValid(const Cloud& cloud);
 
 // Depth image (0 = invalid) to an organized cloud in the camera optical frame.
 Cloud CloudFromDepth(const DepthImage& depth);
+
+// Depth-edge (flying pixel) filter on one row of a row-major depth image (metre; 0 or NaN: no
+// depth): flags_row[u] becomes 1 for u in [u0, u1) when pixel (u, v)'s depth differs by more
+// than jump_per_m times itself from both of its opposite neighbours r pixels away along the row,
+// or from both along the column, for some r in 1..reach_px. Neighbours without depth, or outside
+// the image, are no evidence. A real edge keeps its pixels (one side of it is continuous); a
+// pixel blended between the two sides of an edge (or a lone spike) is flagged. Other entries
+// of flags_row are left alone.
+void FlagDepthEdgesRow(const float* depth_m, int width, int height, int v, int u0, int u1,
+                       float jump_per_m, int reach_px, uint8_t* flags_row);
+
+// The same over a whole image (or an organized cloud's z): 1 marks a flying pixel.
+std::vector<uint8_t> DepthEdgeMask(const std::vector<float>& depth_m, int width, int height,
+                                   double jump_per_m, int reach_px);
 
 // The same cloud with every point mapped through `to_from` (NaN stays NaN).
 Cloud Transformed(const Cloud& cloud, const Eigen::Isometry3d& to_from);

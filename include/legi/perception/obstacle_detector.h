@@ -4,9 +4,10 @@
 //
 // Stages, in order, each timed and counted in Detection::stages (names as in the JSON):
 //   input              valid points of the frame (NaN and depth 0 dropped explicitly)
-//   passthrough        depth to body frame, cropped to the front legs' workspace; pixels whose
-//                      ray cannot reach the workspace are skipped (crop before the voxel grid:
-//                      the grid then never sees a far point)
+//   passthrough        depth-edge (flying pixel) filter on the organized image or cloud
+//                      (PerceptionParams::edge_filter), depth to body frame, cropped to the front
+//                      legs' workspace; pixels whose ray cannot reach the workspace are skipped
+//                      (crop before the voxel grid: the grid then never sees a far point)
 //   voxel_grid         centroid of the points in each 1 cm voxel (dense grid over the workspace)
 //   ground_ransac      RANSAC plane whose normal is within ground_max_tilt of body z; its
 //                      inliers (within ground_distance) are removed
@@ -15,8 +16,9 @@
 //                      dropped (stepped over); every drop is counted with its reason
 //   radius_search      radius searches on the ground from the centre of the workspace's near
 //                      edge outwards in growing rings until one finds a cluster: the closest
-//   bounding_box       minimum-area rectangle of the cluster's footprint (yaw), height from the
-//                      ground plane to the cluster's top
+//   bounding_box       the cluster's sparse fringe dropped (voxels with few points), then the
+//                      minimum-area rectangle of its footprint (yaw), height from the ground
+//                      plane to its top
 //   key_points         the five contact points below
 // A stage whose output is empty stops the pipeline: Detection::failed_stage names it and
 // Detection::failure says why. Nothing here includes PCL.
@@ -89,6 +91,9 @@ struct Detection {
   Box box;
   std::array<Eigen::Vector3d, kNumKeyPoints> key_points_m{};  // body frame, paper's order
   std::vector<Eigen::Vector3f> object_points_m;  // voxel centroids of the chosen cluster, body
+                                                 // (its fringe dropped)
+  int edge_pixels_dropped = 0;   // flying pixels the depth-edge filter removed (organized input)
+  int fringe_voxels_dropped = 0;  // the chosen cluster's sparse voxels left out of the box
 
   bool ground_found = false;
   Plane ground;

@@ -4,11 +4,13 @@
 // YAML (a `perception:` mapping of a scenario, every key optional, layered over the defaults):
 //   perception:
 //     pixel_stride: 1                  # use every n-th pixel of a depth image in u and v
+//     edge_filter: {enabled: true, jump_per_m: 0.03, reach_px: 2}
 //     passthrough: {x_m: [0.20, 0.65], y_m: [-0.35, 0.35], z_m: [-0.30, 0.10]}
 //     voxel_grid: {leaf_m: 0.01}
 //     ground: {distance_m: 0.015, max_tilt_deg: 15, max_iterations: 200, probability: 0.99,
 //              min_points: 50, seed: 1}
-//     clusters: {tolerance_m: 0.02, min_points: 20, max_points: 25000, min_height_m: 0.05}
+//     clusters: {tolerance_m: 0.02, min_points: 20, max_points: 25000, min_height_m: 0.05,
+//                fringe_fraction: 0.1}
 //     search: {radius_m: 0.05, step_m: 0.05}
 // Unknown keys, wrong types and impossible values throw legi::InputError naming the key.
 #pragma once
@@ -39,6 +41,16 @@ struct PerceptionParams {
   // pixel; 1 uses every pixel, 2 every other row and column (depth frames, organized clouds)
   int pixel_stride = 1;
 
+  // depth-edge (flying pixel) filter on the organized depth image or cloud, before
+  // back-projection (ours; as RealSense and Kinect pipelines do): a pixel whose depth differs
+  // from both opposite neighbours r pixels away along its row or its column (r = 1..reach_px)
+  // by more than edge_jump_per_m * its depth is dropped; a real edge keeps its pixels, since one
+  // side of it is continuous. Neighbours without depth are no evidence.
+  bool edge_filter = true;
+  double edge_jump_per_m = 0.03;  // metre of depth jump per metre of depth (85 deg incidence
+                                  // at 433 px focal length for r = 1)
+  int edge_reach_px = 2;          // pixel; 2 also catches two flying pixels side by side
+
   // passthrough: the front legs' workspace (paper); applied before the voxel grid
   Workspace workspace;
 
@@ -58,6 +70,10 @@ struct PerceptionParams {
   int cluster_min_points = 20;        // voxels; smaller clusters are noise
   int cluster_max_points = 25000;     // voxels; larger ones are not an object
   double min_obstacle_height_m = 0.05;  // lower obstacles are stepped over, not manipulated
+  // the chosen cluster's sparse fringe (flying pixels left near an edge, stray noise): its voxels
+  // holding fewer points than fringe_fraction times the cluster's median voxel are dropped before
+  // the box is fitted (ours; relative, so it follows range and pixel_stride); 0 switches it off
+  double cluster_fringe_fraction = 0.1;
 
   // octree radius search from the centre of the workspace's near edge outwards
   double search_radius_m = 0.05;  // radius of each search
