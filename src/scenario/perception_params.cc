@@ -142,7 +142,9 @@ void ValidatePerceptionParams(const PerceptionParams& p, const std::string& file
   if (!(p.edge_jump_per_m > 0)) {
     throw InputError(file, key("edge_filter.jump_per_m"), "must be positive");
   }
-  if (p.edge_reach_px < 1) throw InputError(file, key("edge_filter.reach_px"), "must be at least 1");
+  if (p.edge_reach_px < 1) {
+    throw InputError(file, key("edge_filter.reach_px"), "must be at least 1");
+  }
   if (!(p.cluster_fringe_fraction >= 0 && p.cluster_fringe_fraction < 1)) {
     throw InputError(file, key("clusters.fringe_fraction"), "must be in [0, 1)");
   }

@@ -242,5 +242,59 @@ TEST(Pipeline, PixelStrideKeepsTheBox) {
   EXPECT_LT(d.stages[1].points_out, DetectObstacle(Frame({object})).stages[1].points_out / 3);
 }
 
+// The depth-edge filter on a 9 x 5 image: a step edge between 0.40 m and 0.60 m along each row
+// (columns 0-3 near, 4-8 far), with flying pixels blended in between.
+TEST(DepthEdges, FlyingPixelsGoRealEdgesStay) {
+  const int w = 9, h = 5;
+  std::vector<float> z(w * h);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) z[v * w + u] = u < 4 ? 0.40f : 0.60f;
+  }
+  // row 1: one flying pixel; row 3: a hole beside the edge
+  z[1 * w + 4] = 0.50f;
+  z[3 * w + 2] = 0.0f;
+  std::vector<uint8_t> mask = DepthEdgeMask(z, w, h, 0.03, 2);
+  EXPECT_EQ(mask[1 * w + 4], 1);
+  // the real edge keeps both its sides, with and without the hole beside it
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      if ((v == 1 && u == 4) || (v == 3 && u == 2)) continue;
+      EXPECT_EQ(mask[v * w + u], 0) << u << "," << v;
+    }
+  }
+}
+
+TEST(DepthEdges, TwoFlyingPixelsSideBySideNeedReachTwo) {
+  // every row: 0.40 m, then 0.49 and 0.50 blended (close to each other), then 0.60 m
+  const int w = 9, h = 5;
+  std::vector<float> z(w * h);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      z[v * w + u] = u < 3 ? 0.40f : u == 3 ? 0.49f : u == 4 ? 0.50f : 0.60f;  // metre
+    }
+  }
+  std::vector<uint8_t> one = DepthEdgeMask(z, w, h, 0.03, 1);
+  std::vector<uint8_t> two = DepthEdgeMask(z, w, h, 0.03, 2);
+  for (int v = 0; v < h; ++v) {
+    // reach 1 sees each next to the other; reach 2 sees past them, and keeps the real sides
+    EXPECT_EQ(one[v * w + 3] + one[v * w + 4], 0);
+    EXPECT_EQ(two[v * w + 3] + two[v * w + 4], 2);
+    EXPECT_EQ(two[v * w + 2] + two[v * w + 5], 0);
+  }
+}
+
+TEST(DepthEdges, SlantedSurfaceAndNoiseStay) {
+  // a floor seen obliquely: depth grows 5 mm per row at 0.5 m, with +-1 mm noise
+  const int w = 16, h = 16;
+  std::vector<float> z(w * h);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      z[v * w + u] = 0.5f + 0.005f * v + 0.001f * ((u * 7 + v * 3) % 3 - 1);  // metre
+    }
+  }
+  std::vector<uint8_t> mask = DepthEdgeMask(z, w, h, 0.03, 2);
+  for (uint8_t m : mask) EXPECT_EQ(m, 0);
+}
+
 }  // namespace
 }  // namespace legi::perception

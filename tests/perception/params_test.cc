@@ -24,6 +24,26 @@ TEST(PerceptionParams, DefaultsAreThePapers) {
   EXPECT_DOUBLE_EQ(p.voxel_leaf_m, 0.01);
   EXPECT_DOUBLE_EQ(p.min_obstacle_height_m, 0.05);
   EXPECT_EQ(p.pixel_stride, 1);
+  EXPECT_TRUE(p.edge_filter);
+  EXPECT_GT(p.cluster_fringe_fraction, 0);
+}
+
+TEST(PerceptionParams, EdgeFilterAndFringeFromYaml) {
+  PerceptionParams p = ParsePerceptionParams(
+      "perception:\n"
+      "  edge_filter: {enabled: false, jump_per_m: 0.05, reach_px: 1}\n"
+      "  clusters: {fringe_fraction: 0}\n",
+      "s.yaml");
+  EXPECT_FALSE(p.edge_filter);
+  EXPECT_DOUBLE_EQ(p.edge_jump_per_m, 0.05);
+  EXPECT_EQ(p.edge_reach_px, 1);
+  EXPECT_DOUBLE_EQ(p.cluster_fringe_fraction, 0);
+  EXPECT_NE(ErrorOf("perception: {edge_filter: {jump_per_m: 0}}\n").find("edge_filter.jump_per_m"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("perception: {edge_filter: {reach: 2}}\n").find("edge_filter.reach"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("perception: {clusters: {fringe_fraction: 1}}\n").find("fringe_fraction"),
+            std::string::npos);
 }
 
 TEST(PerceptionParams, LayersOverTheDefaults) {
