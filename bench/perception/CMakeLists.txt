@@ -1,1 +1,1 @@
-legi_add_bench(perception_bench SOURCES perception_bench.cc LIBS legi_perception)
+legi_add_bench(perception_bench SOURCES perception_bench.cc LIBS legi_perception legi_sensor)

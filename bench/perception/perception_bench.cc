@@ -1,7 +1,10 @@
 // The obstacle identification pipeline against the same stages written the obvious way with PCL
 // (ReferenceDetectObstacle), on the same frames in the same run, per stage, on one core.
 //
-// Frames: "raycast_object2": an 848 x 480 depth frame ray-cast through the D435 intrinsics
+// Frames: "rendered_object2": the frame, an 848 x 480 depth frame of
+// scenarios/paper/object2_carpet.yaml rendered by the simulated D435 (legi::sensor::DepthCamera,
+// OSMesa) with its noise model on (flying pixels, dead band, minimum depth, axial noise; trial 0,
+// fixed seed); "raycast_object2": an 848 x 480 depth frame ray-cast through the D435 intrinsics
 // (fovy 58 deg) from Weaver's d435 pose of the paper's Object 2 (300 x 224 x 115 mm at
 // (0.36, -0.03)) on the floor; "real_milk_pcd": the real 640 x 480 capture
 // tests/data/real/milk_cartoon_all_small_clorox.pcd, cloud path, camera pose from its floor.
@@ -20,12 +23,16 @@
 #include "legi/perception/obstacle_detector.h"
 #include "legi/perception/perceive.h"
 #include "legi/perception/synthetic_scene.h"
+#include "legi/scenario/robot_config.h"
+#include "legi/scenario/scenario.h"
+#include "legi/sensor/depth_camera.h"
 
 namespace legi::perception {
 namespace {
 
 struct Frame {
   std::string name;
+  std::string what;
   bool is_depth = true;
   DepthImage depth;
   Cloud cloud;
@@ -55,21 +62,37 @@ struct Tally {
 
 std::vector<Frame>& Frames() {
   static std::vector<Frame> frames = [] {
-    std::vector<Frame> f(2);
+    std::vector<Frame> f(3);
+
+    // Object 2 on carpet rendered by the simulated D435, noise on, trial 0's seed
+    f[0].name = "rendered_object2";
+    f[0].what = "rendered 848x480 D435 frame, noise on";
+    {
+      scenario::Scenario s = scenario::LoadScenario(std::string(LEGI_SOURCE_DIR) +
+                                                    "/scenarios/paper/object2_carpet.yaml");
+      Rng rng(s.seed);
+      sim::WorldSpec world = sim::BuildWorld(s, sim::ModelFiles::Default(), rng);
+      sim::Simulation sim(world, scenario::LoadServoConfig(sim::ModelFiles::Default().servos));
+      mj_forward(sim.model(), sim.mutable_data());
+      sensor::DepthCamera camera(sim, scenario::CameraParams{}, s.seed);
+      f[0].depth = camera.Capture(sim.model(), sim.mutable_data());
+    }
 
     // ray-cast Object 2 seen by Weaver's D435
-    f[0].name = "raycast_object2";
+    f[1].name = "raycast_object2";
+    f[1].what = "ray-cast 848x480 depth frame, synthetic geometry";
     SyntheticScene scene;
     scene.boxes.push_back(BoxOnFloor(0.36, -0.03, 0.224, 0.300, 0.115, 0, scene.floor_z_m));
-    f[0].depth = RayCast(scene, PinholeIntrinsics(848, 480, 58), WeaverBodyFromOptical());
+    f[1].depth = RayCast(scene, PinholeIntrinsics(848, 480, 58), WeaverBodyFromOptical());
 
     // the real capture, camera 0.467 m above its floor pitched 34.9 deg down (tests/data/real)
-    f[1].name = "real_milk_pcd";
-    f[1].is_depth = false;
-    f[1].cloud = LoadPcd(std::string(LEGI_SOURCE_DIR) +
+    f[2].name = "real_milk_pcd";
+    f[2].what = "real 640x480 .pcd cloud";
+    f[2].is_depth = false;
+    f[2].cloud = LoadPcd(std::string(LEGI_SOURCE_DIR) +
                          "/tests/data/real/milk_cartoon_all_small_clorox.pcd");
-    f[1].body_from_optical = BodyFromOptical(ParseCameraPose("0 0 0.467 -0.35 34.9 0"));
-    f[1].params.workspace = ParseWorkspace("0.4 0.9 -0.45 0.45 -0.1 0.4");
+    f[2].body_from_optical = BodyFromOptical(ParseCameraPose("0 0 0.467 -0.35 34.9 0"));
+    f[2].params.workspace = ParseWorkspace("0.4 0.9 -0.45 0.45 -0.1 0.4");
     return f;
   }();
   return frames;
@@ -86,14 +109,19 @@ double ThreadCpuMs() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-// variant: 0 legi, 1 legi with every other pixel (pixel_stride 2), 2 reference
+// variant: 0 legi, 1 legi with every other pixel (pixel_stride 2), 2 reference, 3 legi without the
+// depth-edge filter and the fringe rejection (what they cost)
 void BM_Pipeline(benchmark::State& state, int frame, int variant) {
   const Frame& f = Frames()[frame];
   bool reference = variant == 2;
   PerceptionParams params = f.params;
   if (variant == 1) params.pixel_stride = 2;
+  if (variant == 3) {
+    params.edge_filter = false;
+    params.cluster_fringe_fraction = 0;
+  }
   ObstacleDetector detector(params);
-  const char* names[3] = {"/legi", "/legi_stride2", "/reference"};
+  const char* names[4] = {"/legi", "/legi_stride2", "/reference", "/legi_unfiltered"};
   Tally& tally = Tallies()[f.name + names[variant]];
   for (auto _ : state) {
     double c0 = ThreadCpuMs();
@@ -123,8 +151,7 @@ void Summary() {
     const Tally& a = legi->second;
     const Tally& b = ref->second;
     std::printf("\n%s (%s): per stage, mean ms (legi | reference | ratio)\n", f.name.c_str(),
-                f.is_depth ? "ray-cast 848x480 depth frame, synthetic geometry"
-                           : "real 640x480 .pcd cloud");
+                f.what.c_str());
     for (const std::string& s : b.order) {
       double ma = a.stage_ms.count(s) ? a.stage_ms.at(s) / a.runs : 0;
       double mb = b.stage_ms.at(s) / b.runs;
@@ -145,6 +172,8 @@ void Summary() {
     line("legi", a);
     auto s2 = Tallies().find(f.name + "/legi_stride2");
     if (s2 != Tallies().end()) line("legi stride 2", s2->second);
+    auto raw = Tallies().find(f.name + "/legi_unfiltered");
+    if (raw != Tallies().end()) line("legi no filter", raw->second);
     line("reference", b);
   }
 }
@@ -163,8 +192,8 @@ int main(int argc, char** argv) {
   std::printf("perception_bench: %s\n", pinned ? "pinned to CPU 0" : "not pinned (affinity failed)");
 
   for (int f = 0; f < static_cast<int>(Frames().size()); ++f) {
-    for (int variant : {0, 1, 2}) {
-      const char* names[3] = {"Legi/", "LegiStride2/", "Reference/"};
+    for (int variant : {0, 1, 2, 3}) {
+      const char* names[4] = {"Legi/", "LegiStride2/", "Reference/", "LegiUnfiltered/"};
       std::string name = names[variant] + Frames()[f].name;
       benchmark::RegisterBenchmark(name.c_str(), BM_Pipeline, f, variant)
           ->Unit(benchmark::kMillisecond)
