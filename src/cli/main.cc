@@ -31,13 +31,14 @@ std::string SelfPath() {
 }
 
 int Run(const std::string& file, int trial, bool seed_given, long long seed, const std::string& out,
-        const std::string& video) {
+        const std::string& video, const std::string& log) {
   if (!video.empty()) NotYet("--video");
   legi::scenario::Scenario s = legi::scenario::LoadScenario(file);
   legi::experiment::TrialOptions o;
   o.trial = trial;
   o.seed_given = seed_given;
   o.seed = static_cast<uint64_t>(seed);
+  o.log_dir = log;
   legi::experiment::TrialRecord r = legi::experiment::RunTrial(s, o);
   nlohmann::json j = r.ToJson();
   if (!out.empty()) legi::batch::WriteFileAtomic(out + "/result.json", j.dump(2) + "\n");
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
 
   // run
   CLI::App* run = app.add_subcommand("run", "Run one trial of a scenario; writes DIR/result.json");
-  std::string run_file, run_out, run_video;
+  std::string run_file, run_out, run_video, run_log;
   int run_trial = 0;
   long long run_seed = 0;
   run->add_option("scenario", run_file, "Scenario YAML file")->required();
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
                               ->check(CLI::NonNegativeNumber);
   run->add_option("--out", run_out, "Output folder for result.json");
   run->add_option("--video", run_video, "Write an H.264 MP4 of the run");
+  run->add_option("--log", run_log, "Write DIR/timeseries.csv (one row per control cycle)");
 
   // batch
   CLI::App* batch = app.add_subcommand("batch", "Run every trial of scenarios, J at a time");
@@ -102,7 +104,8 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run) return Run(run_file, run_trial, seed_opt->count() > 0, run_seed, run_out, run_video);
+    if (*run) return Run(run_file, run_trial, seed_opt->count() > 0, run_seed, run_out, run_video,
+                           run_log);
     if (*batch) {
       if (!shard.empty()) std::tie(bo.shard_index, bo.shard_count) = legi::batch::ParseShard(shard);
       bo.executable = SelfPath();

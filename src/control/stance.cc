@@ -55,7 +55,16 @@ JointArray StanceController::Goals(const Eigen::Vector2d& shift,
     // the torso moves by shift: in the moved body frame the tip is at tip - shift
     Eigen::Vector3d target = tips[l];
     target.head<2>() -= shift;
-    kinematics::IkResult r = kinematics::SolveIk(kin_.leg(l), target, &down, q);
+    kinematics::IkResult r = kinematics::TrackIk(kin_.leg(l), target, &down, q);
+    if (r.position_error_m > 0.005) {
+      // stuck in a local minimum (the tracking solver is local): the global solver, kept only
+      // when its answer is near the current one, so the goals never jump to another branch
+      kinematics::IkResult g = kinematics::SolveIk(kin_.leg(l), target, &down, q);
+      if (g.position_error_m + 0.002 < r.position_error_m &&
+          (g.q - q).cwiseAbs().maxCoeff() < 0.5) {
+        r = g;
+      }
+    }
     worst = std::max(worst, r.position_error_m);
     for (int j = 0; j < 5; ++j) out[l * 5 + j] = r.q[j];
   }

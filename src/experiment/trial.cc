@@ -6,7 +6,15 @@
 #include "legi/common/error.h"
 #include "legi/common/paths.h"
 #include "legi/control/stance.h"
+#include "legi/control/manipulation.h"
 #include "legi/kinematics/leg_chain.h"
+#include "legi/perception/obstacle_detector.h"
+#include "legi/sensor/depth_camera.h"
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <optional>
 
 namespace legi::experiment {
 namespace {
@@ -108,6 +116,7 @@ nlohmann::json TrialRecord::ToJson() const {
     for (const auto& p : v) a.push_back({p[0], p[1], p[2]});
     return a;
   };
+  auto vec = [](const std::array<double, 3>& p) { return json::array({p[0], p[1], p[2]}); };
   json j;
   j["scenario"] = scenario;
   j["file"] = file;
@@ -117,31 +126,59 @@ nlohmann::json TrialRecord::ToJson() const {
   j["outcome"] = outcome;
   j["success"] = success;
   j["note"] = note;
-  j["detected"] = nullptr;
+  j["detected"] = detected;
   j["leg"] = leg.empty() ? json(nullptr) : json(leg);
-  j["key_point_m"] = nullptr;
-  j["key_point_truth_m"] = nullptr;
-  j["key_point_error_m"] = nullptr;
+  j["key_point_m"] = has_key_point ? vec(key_point_m) : json(nullptr);
+  j["key_point_truth_m"] = has_key_point ? vec(key_point_truth_m) : json(nullptr);
+  j["key_point_error_m"] = has_key_point ? json(key_point_error_m) : json(nullptr);
   j["object_start_m"] = poses(object_start_m);
   j["object_final_m"] = poses(object_final_m);
   j["corridor"] = {{"x_min_m", corridor.x_min_m}, {"x_max_m", corridor.x_max_m},
                    {"half_width_m", corridor.half_width_m}};
-  j["tip_rms_error_m"] = nullptr;
-  j["tip_max_error_m"] = nullptr;
+  j["tip_rms_error_m"] = has_tip_error ? json(tip_rms_error_m) : json(nullptr);
+  j["tip_max_error_m"] = has_tip_error ? json(tip_max_error_m) : json(nullptr);
+  j["ik_max_error_m"] = ik_max_error_m;
   j["peak_abs_effort"] = peak_abs_effort;
   j["overload_triggered"] = overload_triggered;
+  if (overload_triggered) {
+    j["overload"] = {{"time_s", overload_time_s}, {"joint", overload_joint},
+                     {"effort", overload_effort}};
+  }
+  j["leg_at_stance"] = leg_at_stance;
   j["shutdown"] = shutdown;
   j["shutdown_joints"] = shutdown_joints;
   j["robot_fell"] = robot_fell;
   j["max_tilt_deg"] = max_tilt_deg;
   j["torso_drift_m"] = torso_drift_m;
-  j["perception_hz"] = nullptr;
+  j["perception_hz"] = perception_hz;
+  j["perception_frames"] = perception_frames;
+  if (!perception_failure.empty()) j["perception_failure"] = perception_failure;
+  j["gl_renderer"] = gl_renderer;
   j["sim_time_s"] = sim_time_s;
   j["wall_time_s"] = wall_time_s;
   j["warnings"] = warnings;
-  j["stages_missing"] = stages_missing;
   return j;
 }
+
+namespace {
+
+// the true key points of an object, as a perfect perception would report them (scorer only)
+std::array<Eigen::Vector3d, 5> TrueKeyPoints(const scenario::Object& o,
+                                             const std::array<double, 3>& pose_body,
+                                             double ground_z) {
+  perception::Box box;
+  box.center_m = Eigen::Vector3d(pose_body[0], pose_body[1], ground_z + o.Height() / 2);
+  // the box's x axis is the one nearest body x (perception's convention)
+  double yaw = std::remainder(pose_body[2], M_PI / 2);
+  bool swapped = std::abs(std::remainder(pose_body[2] - yaw, M_PI)) > 1e-6;
+  double dx = 2 * o.HalfX(), dy = 2 * o.HalfY();
+  if (swapped) std::swap(dx, dy);
+  box.size_m = Eigen::Vector3d(dx, dy, o.Height());
+  box.yaw_rad = yaw;
+  return perception::KeyPoints(box);
+}
+
+}  // namespace
 
 TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   auto wall0 = std::chrono::steady_clock::now();
@@ -152,6 +189,16 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   r.seed = TrialSeed(s, o);
   r.expected_outcome = s.expect.outcome;
 
+  // the behaviour, as data
+  const std::string behaviours_file =
+      o.behaviours.empty() ? ProjectPath("models/behaviours.yaml") : o.behaviours;
+  auto behaviours = scenario::LoadBehaviours(behaviours_file);
+  auto bit = behaviours.find(s.behaviour);
+  if (bit == behaviours.end()) {
+    throw InputError(s.file, "behaviour", "'" + s.behaviour + "' is not in " + behaviours_file);
+  }
+  const scenario::BehaviourSpec& behaviour = bit->second;
+
   // world of this trial, seeded from (scenario seed, trial)
   scenario::ServoConfig servo = scenario::LoadServoConfig(o.files.servos);
   sim::WorldSpec world = TrialWorld(s, r.seed, o.files);
@@ -159,38 +206,184 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   sim::CheckPlacement(s, sim);
   sim.Reset(r.seed);
 
+  // the controller's side: URDF kinematics, camera, perception
+  auto kin = kinematics::RobotKinematics::FromUrdf(
+      (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string());
+  control::JointArray stance_q;
+  for (int k = 0; k < 30; ++k) stance_q[k] = sim.stance()[k];
+  control::StanceController stance(kin, stance_q);
+  sensor::DepthCamera camera(sim, s.camera, Rng::Mix(r.seed, 2));
+  r.gl_renderer = camera.gl_info().renderer;
+  perception::ObstacleDetector detector(s.perception);
+
   const int bus_steps = std::max(1, static_cast<int>(std::lround(servo.bus_period_s /
                                                                  sim.timestep())));
   double max_tilt = 0;
-  auto run_for = [&](double seconds) {
+  double perception_wall = 0;
+  std::optional<perception::Detection> latest;
+  auto step = [&](bool perceive) {
+    if (perceive && camera.Due(sim.time())) {
+      auto t0 = std::chrono::steady_clock::now();
+      std::optional<DepthImage> frame = camera.MaybeCapture(sim);
+      if (frame) {
+        latest = detector.Detect(*frame);
+        ++r.perception_frames;
+      }
+      perception_wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    sim.Step();
+    if (sim.Diverged()) throw RunError("simulation diverged at t=" + std::to_string(sim.time()));
+    std::string w = sim.Warnings();
+    if (!w.empty()) throw RunError("MuJoCo warning at t=" + std::to_string(sim.time()) + ": " + w);
+    max_tilt = std::max(max_tilt, Torso(sim).tilt_deg);
+  };
+  auto stand = [&](double seconds, bool perceive) {
     int steps = static_cast<int>(std::lround(seconds / sim.timestep()));
     for (int i = 0; i < steps; ++i) {
       if (i % bus_steps == 0) sim.servos().BusCycle();
-      sim.Step();
-      if (sim.Diverged()) throw RunError("simulation diverged at t=" + std::to_string(sim.time()));
-      max_tilt = std::max(max_tilt, Torso(sim).tilt_deg);
+      step(perceive);
     }
   };
 
-  // settle from the stance keyframe; the body frame "at start" is the settled torso
-  run_for(o.settle_s);
+  // settle from the stance keyframe, perceiving at the camera rate; the body frame "at start"
+  // is the settled torso
+  stand(o.settle_s, true);
   TorsoPose start = Torso(sim);
   const auto half = TorsoHalfSize(sim.model());
   r.corridor = {half[0], half[0] + kCorridorAhead, half[1] + kCorridorMargin};
   bool obstacle_at_start = false;
+  int nearest = -1;
+  double nearest_x = 1e9;
   for (size_t i = 0; i < world.objects.size(); ++i) {
     r.object_start_m.push_back(ToBody(sim.ObjectPose(static_cast<int>(i)), start));
     const auto& spec = world.objects[i].spec;
     if (spec.Height() >= kStepOverHeight && InCorridor(spec, r.object_start_m.back(), r.corridor)) {
       obstacle_at_start = true;
+      if (r.object_start_m.back()[0] < nearest_x) {
+        nearest_x = r.object_start_m.back()[0];
+        nearest = static_cast<int>(i);
+      }
     }
   }
+  stand(o.perceive_s, true);
+  r.perception_hz = perception_wall > 0 ? r.perception_frames / perception_wall : 0;
+  r.detected = latest && latest->detected;
+  if (latest && !latest->detected) r.perception_failure = latest->failed_stage + ": " + latest->failure;
 
-  // perception and legipulation are not built yet: the robot keeps standing
-  r.stages_missing = {"perception", "legipulation"};
-  run_for(o.observe_s);
+  // legipulation on what perception reported (ground truth stays with the scorer)
+  bool manipulated = false;
+  double tip_sq = 0;
+  int tip_n = 0;
+  if (r.detected) {
+    const perception::Detection& det = *latest;
+    legipulation::ObstacleView view;
+    view.key_points_m = det.key_points_m;
+    view.center_m = det.box.center_m;
+    view.ground_z_m = det.ground_found ? -det.ground.offset_m : 0.0;
+    std::vector<int> legs = legipulation::ChooseLegs(s.leg, behaviour, view);
+    r.leg = legs.size() == 2 ? "both" : kinematics::LegNames()[legs[0]];
+    control::ManipulationParams mp;
+    mp.overload_threshold = s.overload_threshold;
+    control::ManipulationController ctl(stance, behaviour, legs, view, mp);
+    const auto& kp = ctl.plans()[0].key_point_m;
+    r.has_key_point = true;
+    Eigen::Vector3d kp_body = kp + Eigen::Vector3d(ctl.shift().x(), ctl.shift().y(), 0);
+    r.key_point_m = {kp_body.x(), kp_body.y(), kp_body.z()};
+    if (nearest >= 0) {
+      double gz = -start.z;  // the floor in the body frame at start
+      auto truth = TrueKeyPoints(world.objects[nearest].spec, r.object_start_m[nearest], gz);
+      // the true counterpart of the key point the controller used (mirrored for a right leg)
+      legipulation::ObstacleView tv;
+      tv.key_points_m = truth;
+      Eigen::Vector3d t = legipulation::KeyPointFor(behaviour, legs[0], tv);
+      r.key_point_truth_m = {t.x(), t.y(), t.z()};
+      r.key_point_error_m = (t - kp_body).norm();
+    }
 
-  // score from the physics
+    // the time series of the manipulation (PlotJuggler and pandas read it as is)
+    std::ofstream log;
+    if (!o.log_dir.empty()) {
+      std::filesystem::create_directories(o.log_dir);
+      log.open(o.log_dir + "/timeseries.csv");
+      log << "sim_time,phase,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z";
+      for (int k = 0; k < 30; ++k) {
+        log << ",effort_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
+      }
+      for (int k = 0; k < 30; ++k) {
+        log << ",q_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
+      }
+      log << "\n";
+    }
+
+    // the 100 Hz loop, the servos in between
+    manipulated = true;
+    const double t0 = sim.time();
+    int steps = 0;
+    const int max_steps = static_cast<int>(o.max_motion_s / sim.timestep());
+    while (!ctl.done()) {
+      if (steps++ > max_steps) throw RunError("manipulation did not finish in " +
+                                              std::to_string(o.max_motion_s) + " s");
+      if ((steps - 1) % bus_steps == 0) {
+        sim.servos().BusCycle();
+        control::JointArray pos, eff;
+        auto q = sim.JointPositions();
+        for (int k = 0; k < 30; ++k) {
+          pos[k] = q[k];
+          eff[k] = sim.servos().reading(k);
+        }
+        control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);
+        for (int k = 0; k < 30; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
+        // tracking: desired tip against the true tip, both in the current torso frame
+        const mjtNum* tp = sim.data()->qpos + sim.robot().root_qpos;
+        Eigen::Quaterniond tq(tp[3], tp[4], tp[5], tp[6]);
+        Eigen::Vector3d torso(tp[0], tp[1], tp[2]);
+        Eigen::Vector3d desired0 = Eigen::Vector3d::Constant(NAN), actual0 = desired0;
+        for (const auto& [leg, desired] : out.desired_tips) {
+          Eigen::Vector3d site(sim.data()->site_xpos + 3 * sim.robot().tip_site[leg]);
+          Eigen::Vector3d actual = tq.conjugate() * (site - torso);
+          double e = (desired - actual).norm();
+          tip_sq += e * e;
+          ++tip_n;
+          r.tip_max_error_m = std::max(r.tip_max_error_m, e);
+          if (leg == legs[0]) {
+            desired0 = desired;
+            actual0 = actual;
+          }
+        }
+        if (log.is_open()) {
+          log << sim.time() << "," << control::PhaseName(out.phase) << "," << r.leg;
+          for (int i = 0; i < 3; ++i) log << "," << desired0[i];
+          for (int i = 0; i < 3; ++i) log << "," << actual0[i];
+          for (int k = 0; k < 30; ++k) log << "," << eff[k];
+          for (int k = 0; k < 30; ++k) log << "," << pos[k];
+          log << "\n";
+        }
+      }
+      step(false);
+    }
+    r.ik_max_error_m = ctl.max_ik_error_m();
+    if (ctl.overload()) {
+      r.overload_triggered = true;
+      r.overload_time_s = ctl.overload()->time_s;
+      int k = ctl.overload()->joint;
+      r.overload_joint = std::string(kinematics::LegNames()[k / 5]) + "_" +
+                         kinematics::JointNames()[k % 5] + "_joint";
+      r.overload_effort = ctl.overload()->effort;
+    }
+    // back at stance: every manipulating tip within 2 cm of its stance tip
+    auto q = sim.JointPositions();
+    for (int leg : legs) {
+      kinematics::LegVector lq;
+      for (int j = 0; j < 5; ++j) lq[j] = q[leg * 5 + j];
+      double d = (kin.leg(leg).TipPose(lq).translation() - stance.stance_tips()[leg]).norm();
+      if (d > 0.02) r.leg_at_stance = false;
+    }
+  }
+  r.has_tip_error = tip_n > 0;
+  r.tip_rms_error_m = tip_n ? std::sqrt(tip_sq / tip_n) : 0;
+
+  // stand, then score from the physics
+  stand(o.observe_s, false);
   TorsoPose end = Torso(sim);
   bool obstacle_at_end = false;
   for (size_t i = 0; i < world.objects.size(); ++i) {
@@ -203,10 +396,9 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   r.max_tilt_deg = max_tilt;
   r.robot_fell = max_tilt > kTiltFellDeg || end.z < 0.5 * start.z;
   r.torso_drift_m = std::hypot(end.x - start.x, end.y - start.y);
-  static const char* kLegs[6] = {"AR", "BR", "CR", "CL", "BL", "AL"};
-  static const char* kJoints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
   for (int k = 0; k < 30; ++k) {
-    std::string name = std::string(kLegs[k / 5]) + "_" + kJoints[k % 5] + "_joint";
+    std::string name = std::string(kinematics::LegNames()[k / 5]) + "_" +
+                       kinematics::JointNames()[k % 5] + "_joint";
     r.peak_abs_effort[name] = sim.servos().peak_abs_effort(k);
     if (sim.servos().shutdown(k)) r.shutdown_joints.push_back(name);
   }
@@ -214,14 +406,15 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   ScoreInput in;
   in.any_shutdown = r.shutdown;
   in.fell = r.robot_fell;
+  in.overload_abort = r.overload_triggered && r.leg_at_stance;
   in.obstacle_at_start = obstacle_at_start;
   in.obstacle_at_end = obstacle_at_end;
-  in.manipulated = false;
+  in.manipulated = manipulated;
+  in.detected = r.detected;
   r.outcome = Score(in);
   r.success = r.outcome == r.expected_outcome;
-  if (obstacle_at_end && !in.manipulated) {
-    r.note = "stood still: perception and legipulation are not built yet";
-  }
+  if (r.overload_triggered && !r.leg_at_stance) r.note = "overload, but the leg did not get back to stance";
+  if (!r.detected && obstacle_at_start) r.note = "perception: " + r.perception_failure;
   r.warnings = sim.Warnings();
   r.sim_time_s = sim.time();
   r.wall_time_s =

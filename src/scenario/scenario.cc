@@ -140,6 +140,27 @@ Scenario LoadScenario(const std::string& path) {
   s.behaviour = r.Get<std::string>("behaviour", "a string", "push_aside");
   s.leg = OneOf(r, "leg", r.Get<std::string>("leg", "a string", "auto"),
                 std::vector<std::string>{"auto", "AL", "AR", "both"});
+  if (r.Has("overload_threshold")) {
+    // one number for every joint, or a mapping joint -> number
+    YAML::Node n = r.Node("overload_threshold");
+    const char* joints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
+    if (n.IsScalar()) {
+      double v = Positive(r, "overload_threshold", r.As<double>(n, "overload_threshold", "a number"));
+      s.overload_threshold.fill(v);
+    } else {
+      MapReader rr(n, path, "overload_threshold");
+      for (int j = 0; j < 5; ++j) {
+        std::string key = std::string("overload_threshold.") + joints[j];
+        s.overload_threshold[j] =
+            Positive(rr, key, rr.Get<double>(joints[j], "a number", s.overload_threshold[j]));
+      }
+      rr.Finish();
+    }
+  }
+  if (r.Has("camera")) s.camera = ReadCameraParams(r.Node("camera"), path, "camera");
+  if (r.Has("perception")) {
+    ReadPerceptionParams(r.Node("perception"), path, "perception", &s.perception);
+  }
   if (r.Has("expect")) {
     MapReader rr(r.Node("expect"), path, "expect");
     s.expect.outcome = OneOf(rr, "expect.outcome", rr.Get<std::string>("outcome", "a string"),

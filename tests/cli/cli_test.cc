@@ -40,10 +40,14 @@ json ReadJson(const std::string& path) {
   return json::parse(in);
 }
 
-// results.json without what differs between runs by nature (wall times)
+// results.json without what differs between runs by nature: wall times, and the perception
+// rate measured on the wall clock
 json Comparable(json j) {
   j.erase("wall_time_s");
-  for (auto& t : j["trials"]) t.erase("wall_time_s");
+  for (auto& t : j["trials"]) {
+    t.erase("wall_time_s");
+    t.erase("perception_hz");
+  }
   return j;
 }
 

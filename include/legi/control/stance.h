@@ -16,7 +16,10 @@ namespace legi::control {
 using JointArray = std::array<double, 30>;
 
 struct StanceParams {
-  double support_margin_frac = 1.0;  // 0..1: how far towards the support centroid the torso moves
+  // 0..1: how far towards the centroid of the support polygon the torso moves. Half way keeps
+  // the centre of mass 12 cm inside the five-leg polygon (9.7 cm unshifted) without taking
+  // the manipulating leg's mount away from the obstacle.
+  double support_margin_frac = 0.5;
   double max_shift_m = 0.06;         // metre: cap on the torso shift
   double lift_height_m = 0.10;       // metre: a lifted tip rises this far above its stance
   double lift_inward_m = 0.03;       // metre: and moves this far towards its mount
@@ -38,7 +41,8 @@ class StanceController {
   Eigen::Vector3d LiftedTip(int leg) const;
 
   // joint goals with the torso shifted by `shift` (body frame, metre) and each leg's tip at
-  // `tips[leg]` (stance frame: body frame before the shift). IK seeded from `seed`.
+  // `tips[leg]` (stance frame: body frame before the shift). Tracking IK from `seed` (the
+  // previous cycle's goals): continuous in the targets.
   JointArray Goals(const Eigen::Vector2d& shift, const std::array<Eigen::Vector3d, 6>& tips,
                    const JointArray& seed, double* worst_error_m = nullptr) const;
 

@@ -16,9 +16,13 @@ struct TrialOptions {
   int trial = 0;
   bool seed_given = false;
   uint64_t seed = 0;          // used when seed_given; else scenario seed + trial
-  double settle_s = 1.0;      // second: standing still before anything else
-  double observe_s = 1.0;     // second: standing after the (absent) manipulation
+  double settle_s = 1.0;      // second: standing still, perceiving, before anything else
+  double perceive_s = 0.5;    // second: more frames once settled; the last one is acted on
+  double observe_s = 1.0;     // second: standing after the manipulation, before scoring
+  double max_motion_s = 40;   // second: a manipulation still running then is an error
   sim::ModelFiles files = sim::ModelFiles::Default();
+  std::string behaviours = "";  // models/behaviours.yaml unless set
+  std::string log_dir;          // when set: DIR/timeseries.csv, one row per control cycle
 };
 
 // The path corridor the obstacle must leave (DESIGN.md "Outcomes of a trial").
@@ -35,7 +39,22 @@ struct TrialRecord {
   std::string expected_outcome;
   std::string outcome;
   bool success = false;
-  std::string leg;  // manipulating leg, "" when none
+  std::string leg;  // manipulating leg ("AL", "AR", "both"), "" when none
+  bool detected = false;
+  bool has_key_point = false;
+  std::array<double, 3> key_point_m{}, key_point_truth_m{};  // body frame at start
+  double key_point_error_m = 0;
+  bool has_tip_error = false;
+  double tip_rms_error_m = 0, tip_max_error_m = 0;  // desired minus actual tip, metre
+  double ik_max_error_m = 0;  // worst IK miss (targets outside the workspace)
+  double perception_hz = 0;   // identifications per second of wall time the pipeline sustains
+  int perception_frames = 0;
+  std::string perception_failure;  // why the last frame found nothing, when it did not
+  double overload_time_s = 0;
+  std::string overload_joint;
+  double overload_effort = 0;
+  bool leg_at_stance = true;  // the manipulating legs ended at their stance tips
+  std::string gl_renderer;
   std::string note; // why the outcome is what it is, for a human
   Corridor corridor;
   std::vector<std::array<double, 3>> object_start_m, object_final_m;  // body frame at start
@@ -49,7 +68,6 @@ struct TrialRecord {
   double sim_time_s = 0;
   double wall_time_s = 0;
   std::string warnings;       // MuJoCo warnings, empty when none
-  std::vector<std::string> stages_missing;  // pipeline stages not built yet
 
   nlohmann::json ToJson() const;
 };

@@ -89,6 +89,15 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& seed,
                  const IkOptions& options = IkOptions());
 
+// IK for following a trajectory: a few prioritised damped least squares steps from the previous
+// solution, position first and the tarsus direction in the position task's null space, no
+// restarts. Continuous in the target (no jump to another branch of the solution), so that a
+// servo following the result at 100 Hz sees no step; outside the workspace it stays at the
+// closest configuration it reaches. (SolveIk is the global solver, with restarts.)
+IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target_position,
+                 const Eigen::Vector3d* target_direction, const LegVector& previous,
+                 int iterations = 8, double damping = 0.02);
+
 // The robot's six legs in OpenSHC order (AR BR CR CL BL AL), from a URDF file.
 class RobotKinematics {
  public:

@@ -5,10 +5,14 @@
 // Units inside are SI; the file's mm and deg are converted here, once.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "legi/scenario/camera_params.h"
+#include "legi/scenario/perception_params.h"
 
 namespace legi::scenario {
 
@@ -53,8 +57,13 @@ struct Scenario {
   double robot_x_m = 0.0, robot_y_m = 0.0, robot_yaw_rad = 0.0;
   std::vector<Object> objects;
   Randomize randomize;
-  std::string behaviour = "push_aside";
+  std::string behaviour = "push_aside";  // a name in models/behaviours.yaml
   std::string leg = "auto";
+  // effort threshold of the overload monitor per joint of a leg (coxa, coxat, femur, tibia,
+  // tarsus); the paper's 3200 unless the scenario says otherwise
+  std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};
+  CameraParams camera;          // the simulated D435 (`camera:`)
+  PerceptionParams perception;  // the pipeline's stages (`perception:`)
   Expect expect;
 };
 

@@ -1,0 +1,88 @@
+// The 100 Hz legipulation loop: shift the torso for support, run the manipulating legs' tip
+// trajectories through inverse kinematics, watch their efforts, and return to stance (at the
+// end, or at once on overload), then shift the torso back.
+//
+// Sees only what the real robot's controller would: the servos' position and effort readings,
+// the URDF kinematics and the obstacle as perception reported it.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "legi/control/stance.h"
+#include "legi/legipulation/sequence.h"
+
+namespace legi::control {
+
+struct ManipulationParams {
+  double shift_s = 1.0;    // second: torso shift before the legs move
+  double unshift_s = 1.0;  // second: torso back to the middle at the end
+  trajectory::MotionLimits limits;             // tip speed and acceleration
+  std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
+  double return_lift_m = 0.06;                 // metre: how far a returning tip rises first
+  // radian per second: the fastest a goal may move. Near awkward configurations a bounded
+  // tip speed can still ask for joint speeds beyond the servo (2.36 rad/s at no load); the
+  // trajectory's clock then slows so that no goal moves faster than this.
+  double max_joint_speed_radps = 1.2;
+  double feedforward_time_constant_s = 0.03;  // second: low pass on the fed-forward velocity
+};
+
+enum class Phase { kShift, kMotion, kReturn, kUnshift, kDone };
+const char* PhaseName(Phase p);
+
+// What a control cycle decided.
+struct ControlOutput {
+  JointArray goals{};           // radian
+  JointArray goal_velocity{};   // radian per second (fed forward)
+  Phase phase = Phase::kShift;
+  // desired tip of each manipulating leg, body frame (at the shifted torso), metre
+  std::vector<std::pair<int, Eigen::Vector3d>> desired_tips;
+  double ik_error_m = 0;        // worst IK position error this cycle (outside the workspace)
+};
+
+class ManipulationController {
+ public:
+  // obstacle in the body frame when perceived (torso in the middle). Throws
+  // std::invalid_argument when the behaviour cannot be planned.
+  ManipulationController(const StanceController& stance, const scenario::BehaviourSpec& behaviour,
+                         const std::vector<int>& legs, const legipulation::ObstacleView& obstacle,
+                         const ManipulationParams& params);
+
+  // one control cycle at time t (second, from the start of the manipulation) with the servos'
+  // latest readings: positions (radian) and efforts
+  ControlOutput Tick(double t, const JointArray& positions, const JointArray& efforts);
+
+  bool done() const { return phase_ == Phase::kDone; }
+  Phase phase() const { return phase_; }
+  const std::optional<legipulation::OverloadEvent>& overload() const { return overload_; }
+  const std::vector<legipulation::LegPlan>& plans() const { return plans_; }
+  const std::vector<int>& legs() const { return legs_; }
+  Eigen::Vector2d shift() const { return shift_; }
+  double max_ik_error_m() const { return max_ik_error_m_; }
+
+ private:
+  void StartReturn(double t, const JointArray& positions);
+  JointArray Solve(const Eigen::Vector2d& shift, const std::array<Eigen::Vector3d, 6>& tips_stance_frame,
+                   double* err);
+
+  const StanceController& stance_;
+  ManipulationParams params_;
+  std::vector<int> legs_;
+  legipulation::OverloadMonitor monitor_;
+  Eigen::Vector2d shift_ = Eigen::Vector2d::Zero();
+  std::vector<legipulation::LegPlan> plans_;
+  std::vector<trajectory::Trajectory> returns_;
+  Phase phase_ = Phase::kShift;
+  double phase_start_ = 0;
+  std::optional<legipulation::OverloadEvent> overload_;
+  JointArray last_goals_{};
+  double last_t_ = -1;
+  double clock_ = 0;  // second: the trajectories' own time within the current phase
+  JointArray ff_velocity_{};  // radian per second: low-passed goal velocity (feedforward)
+  double max_ik_error_m_ = 0;
+};
+
+}  // namespace legi::control

@@ -1,0 +1,86 @@
+// Leg sequences: a behaviour (data) and the obstacle's key points (perception) to a timed tip
+// trajectory per manipulating leg; the choice of leg; the overload monitor.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "legi/scenario/behaviour_spec.h"
+#include "legi/trajectory/trajectory.h"
+
+namespace legi::legipulation {
+
+constexpr int kLegAR = 0;  // right front leg, OpenSHC index
+constexpr int kLegAL = 5;  // left front leg
+
+// The obstacle as perception reports it (body frame, metre).
+struct ObstacleView {
+  std::array<Eigen::Vector3d, 5> key_points_m;  // the paper's Figure 4, in its order
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();
+  double ground_z_m = 0;                        // floor height in the body frame
+};
+
+// The leg(s) a behaviour uses: "AL", "AR", "both", or "auto" (the leg on the side the obstacle
+// reaches least into, so that it is swept towards the side it already leans to).
+std::vector<int> ChooseLegs(const std::string& leg_option, const scenario::BehaviourSpec& b,
+                            const ObstacleView& obstacle);
+
+// +1 for a left leg, -1 for a right one: the mirror of the behaviour's frame
+double SideSign(int leg);
+
+// The key point a leg uses: the behaviour's (numbered for the left leg), mirrored for a right leg.
+Eigen::Vector3d KeyPointFor(const scenario::BehaviourSpec& b, int leg, const ObstacleView& o);
+
+// The tip orientation that keeps the tarsus normal to the ground (its x axis straight down).
+Eigen::Quaterniond TipDown();
+
+// A leg's motion: the tip trajectory in the body frame (at the shifted torso).
+struct LegPlan {
+  int leg = -1;
+  Eigen::Vector3d key_point_m = Eigen::Vector3d::Zero();
+  trajectory::Trajectory trajectory;
+};
+
+// Where a leg's tip can get closest to a point (its workspace); identity when not given.
+using ReachFn = std::function<Eigen::Vector3d(const Eigen::Vector3d&)>;
+
+// The behaviour's segments for one leg, from its tip's start (body frame). Every named point
+// is first brought within the leg's reach: a point beyond it becomes the closest one the leg
+// can reach, so the trajectory keeps the behaviour's shape as closely as the leg allows (the
+// paper's rule) instead of stretching the leg into its singular pose. Throws
+// std::invalid_argument when the behaviour's curves cannot be built.
+LegPlan BuildLegPlan(const scenario::BehaviourSpec& b, int leg, const ObstacleView& obstacle,
+                     const Eigen::Vector3d& tip_start, const trajectory::MotionLimits& limits,
+                     const ReachFn& reach = nullptr);
+
+// Back to stance from wherever the tip is: up, over, and down onto the stance tip.
+trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::Vector3d& stance_tip,
+                                      const trajectory::MotionLimits& limits,
+                                      double lift_m = 0.06);
+
+// Watches the manipulating legs' effort readings every control cycle.
+struct OverloadEvent {
+  double time_s = 0;
+  int joint = -1;      // 0..29, OpenSHC order
+  double effort = 0;   // the reading that crossed
+  double threshold = 0;
+};
+
+class OverloadMonitor {
+ public:
+  // threshold per joint of a leg (coxa, coxat, femur, tibia, tarsus), absolute effort
+  explicit OverloadMonitor(const std::array<double, 5>& threshold) : threshold_(threshold) {}
+  // the first reading of a watched leg at or over its threshold, if any
+  std::optional<OverloadEvent> Check(double time_s, const std::array<double, 30>& readings,
+                                     const std::vector<int>& legs) const;
+  const std::array<double, 5>& threshold() const { return threshold_; }
+
+ private:
+  std::array<double, 5> threshold_;
+};
+
+}  // namespace legi::legipulation

@@ -1,0 +1,42 @@
+# Legipulation behaviours as data: the key point a leg starts from, the points its tip visits and
+# the Bezier segments between them (the paper's "Leg Sequence Generation").
+#
+# Points are written for the LEFT front leg (AL) in a frame whose x is the body's x (forward),
+# y points to the leg's own side (left for AL) and z is up; for the right front leg (AR) the
+# frame is mirrored (y to the right), so one description serves both legs.
+#   from: key    relative to the behaviour's key point on the obstacle (perception, body frame)
+#   from: body   relative to the body frame's origin (the torso centre), mirrored for AR
+#   from: start  relative to where the tip was when the behaviour started (its stance)
+# Key points (paper, Figure 4): 1 front top centre, 2 front centre, 3 right centre, 4 left
+# centre, 5 left back centre; for AR, 3 and 4 swap (the leg's own side face).
+# A segment goes from the previous point (the tip's start for the first) to `to`, of Bezier
+# `order`, passing through the `through` points at the given curve parameters t (the paper's
+# modified control points); `paper_formula: true` uses the paper's equations 3-5 as written.
+behaviours:
+  push_aside:
+    description: "One front leg sweeps the obstacle sideways, away from the leg's own side (the paper's experiments)"
+    legs: one
+    key_point: 4          # the face on the leg's side, at the object's centre depth and mid-height
+    points:
+      lift:   {from: start, offset: [0.02, 0.0, 0.10]}
+      safe:   {from: body,  offset: [0.30, 0.26, -0.085]}  # in front of the robot, 13 cm up
+      above:  {from: key,   offset: [0.0, 0.05, 0.08]}     # above the side of the obstacle
+      beside: {from: key,   offset: [0.0, 0.04, 0.0]}      # beside the object, ready to push
+      final:  {from: key,   offset: [0.0, -0.42, 0.0]}     # the end of the sweep
+    segments:
+      - {name: to_safe,   order: 2, to: safe,   through: [{point: lift, t: 0.5}], paper_formula: true}
+      - {name: to_object, order: 2, to: beside, through: [{point: above, t: 0.6}]}
+      - {name: sweep,     order: 3, to: final,  through: []}
+  dual_push:
+    description: "Both front legs push the obstacle forward from its front face, each on its own trajectory"
+    legs: both
+    key_point: 2
+    points:
+      lift:   {from: start, offset: [0.02, 0.0, 0.10]}
+      above:  {from: key,   offset: [-0.05, 0.08, 0.10]}
+      beside: {from: key,   offset: [-0.03, 0.08, 0.0]}
+      final:  {from: key,   offset: [0.15, 0.08, 0.0]}
+    segments:
+      - {name: lift,      order: 2, to: above,  through: [{point: lift, t: 0.5}]}
+      - {name: to_object, order: 1, to: beside, through: []}
+      - {name: push,      order: 1, to: final,  through: []}

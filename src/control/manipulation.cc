@@ -1,0 +1,195 @@
+#include "legi/control/manipulation.h"
+
+#include <algorithm>
+
+namespace legi::control {
+
+const char* PhaseName(Phase p) {
+  switch (p) {
+    case Phase::kShift: return "shift";
+    case Phase::kMotion: return "motion";
+    case Phase::kReturn: return "return";
+    case Phase::kUnshift: return "unshift";
+    case Phase::kDone: return "done";
+  }
+  return "?";
+}
+
+ManipulationController::ManipulationController(const StanceController& stance,
+                                               const scenario::BehaviourSpec& behaviour,
+                                               const std::vector<int>& legs,
+                                               const legipulation::ObstacleView& obstacle,
+                                               const ManipulationParams& params)
+    : stance_(stance), params_(params), legs_(legs), monitor_(params.overload_threshold) {
+  // torso shift that keeps the remaining legs' support (one lifted leg, or the centroid of
+  // what is left when both front legs work)
+  if (legs_.size() == 1) {
+    shift_ = stance_.SupportShift(legs_[0]);
+  } else {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    int n = 0;
+    for (int l = 0; l < 6; ++l) {
+      if (std::find(legs_.begin(), legs_.end(), l) != legs_.end()) continue;
+      c += stance_.stance_tips()[l].head<2>();
+      ++n;
+    }
+    shift_ = c / std::max(n, 1);
+  }
+  // plans in the body frame after the shift: the obstacle and the tips move by -shift
+  legipulation::ObstacleView o = obstacle;
+  Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
+  for (auto& k : o.key_points_m) k -= s3;
+  o.center_m -= s3;
+  for (int leg : legs_) {
+    Eigen::Vector3d start = stance_.stance_tips()[leg] - s3;
+    // the closest point the leg reaches, tip down when it can, within the margins the
+    // tracking IK keeps from the joint limits
+    const kinematics::LegChain& chain = stance_.kinematics().leg(leg);
+    kinematics::LegVector seed;
+    for (int j = 0; j < 5; ++j) seed[j] = stance_.stance_q()[leg * 5 + j];
+    auto reach = [&chain, seed](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d down(0, 0, -1);
+      kinematics::IkResult r = kinematics::SolveIk(chain, p, &down, seed);
+      if (r.position_error_m > 1e-3) r = kinematics::SolveIk(chain, p, nullptr, r.q);
+      kinematics::LegVector margin = kinematics::LegVector::Constant(0.06);
+      kinematics::LegVector q = r.q.cwiseMax(chain.Lower() + margin).cwiseMin(chain.Upper() - margin);
+      return r.position_error_m > 1e-3 ? Eigen::Vector3d(chain.TipPose(q).translation()) : p;
+    };
+    plans_.push_back(legipulation::BuildLegPlan(behaviour, leg, o, start, params_.limits, reach));
+  }
+  last_goals_ = stance_.stance_q();
+}
+
+JointArray ManipulationController::Solve(const Eigen::Vector2d& shift,
+                                         const std::array<Eigen::Vector3d, 6>& tips, double* err) {
+  return stance_.Goals(shift, tips, last_goals_, err);
+}
+
+void ManipulationController::StartReturn(double t, const JointArray& positions) {
+  returns_.clear();
+  Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
+  for (int leg : legs_) {
+    // from where the tip really is (encoders through the URDF), back to its stance
+    kinematics::LegVector q;
+    for (int j = 0; j < 5; ++j) q[j] = positions[leg * 5 + j];
+    Eigen::Vector3d from = stance_.kinematics().leg(leg).TipPose(q).translation();
+    returns_.push_back(legipulation::ReturnToStance(from, stance_.stance_tips()[leg] - s3,
+                                                    params_.limits, params_.return_lift_m));
+  }
+  phase_ = Phase::kReturn;
+  phase_start_ = t;
+  clock_ = 0;
+}
+
+ControlOutput ManipulationController::Tick(double t, const JointArray& positions,
+                                           const JointArray& efforts) {
+  ControlOutput out;
+  const double dt = last_t_ >= 0 ? t - last_t_ : 0;
+  // overload: abandon the motion at once, before a servo reaches its shutdown
+  bool aborted = false;
+  if (phase_ == Phase::kMotion && !overload_) {
+    overload_ = monitor_.Check(t, efforts, legs_);
+    if (overload_) {
+      // hold where the legs are: goals at the measured positions, nothing fed forward, so
+      // the load falls this cycle; the return starts from there
+      for (int leg : legs_) {
+        for (int j = 0; j < 5; ++j) {
+          last_goals_[leg * 5 + j] = positions[leg * 5 + j];
+          ff_velocity_[leg * 5 + j] = 0;
+        }
+      }
+      StartReturn(t, positions);
+      aborted = true;
+    }
+  }
+  auto enter = [&](Phase p) {
+    phase_ = p;
+    phase_start_ = t;
+    clock_ = 0;
+  };
+  // phase transitions: the shifts by wall time, the legs' motions by their own clock
+  auto longest = [](const auto& trajectories, auto duration) {
+    double m = 0;
+    for (const auto& x : trajectories) m = std::max(m, duration(x));
+    return m;
+  };
+  const double tau = t - phase_start_;
+  if (phase_ == Phase::kShift && tau >= params_.shift_s) {
+    enter(Phase::kMotion);
+  } else if (phase_ == Phase::kMotion &&
+             clock_ >= longest(plans_, [](const auto& p) { return p.trajectory.duration(); })) {
+    StartReturn(t, positions);
+  } else if (phase_ == Phase::kReturn &&
+             clock_ >= longest(returns_, [](const auto& r) { return r.duration(); })) {
+    enter(Phase::kUnshift);
+  } else if (phase_ == Phase::kUnshift && tau >= params_.unshift_s) {
+    enter(Phase::kDone);
+  }
+
+  // the goals for the legs' clock at `c` (and the torso shift of this cycle)
+  const double now = t - phase_start_;
+  Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
+  auto goals_at = [&](double c, std::vector<std::pair<int, Eigen::Vector3d>>* desired,
+                      double* err) {
+    std::array<Eigen::Vector3d, 6> tips = stance_.stance_tips();
+    Eigen::Vector2d shift = shift_;
+    desired->clear();
+    switch (phase_) {
+      case Phase::kShift: shift = SmoothStep(now / params_.shift_s) * shift_; break;
+      case Phase::kMotion:
+        for (const auto& p : plans_) {
+          Eigen::Vector3d d = p.trajectory.Sample(c).position;
+          desired->emplace_back(p.leg, d);
+          tips[p.leg] = d + s3;
+        }
+        break;
+      case Phase::kReturn:
+        for (size_t i = 0; i < legs_.size(); ++i) {
+          Eigen::Vector3d d = returns_[i].Sample(c).position;
+          desired->emplace_back(legs_[i], d);
+          tips[legs_[i]] = d + s3;
+        }
+        break;
+      case Phase::kUnshift: shift = (1.0 - SmoothStep(now / params_.unshift_s)) * shift_; break;
+      case Phase::kDone: shift = Eigen::Vector2d::Zero(); break;
+    }
+    return Solve(shift, tips, err);
+  };
+  auto fastest = [&](const JointArray& g) {
+    double m = 0;
+    for (int k = 0; k < 30; ++k) m = std::max(m, std::abs(g[k] - last_goals_[k]));
+    return dt > 0 ? m / dt : 0.0;
+  };
+
+  // advance the legs' clock by dt, or less when a goal would move too fast
+  double err = 0;
+  double step = dt;
+  out.goals = goals_at(clock_ + step, &out.desired_tips, &err);
+  for (int i = 0; i < 4 && dt > 0 && fastest(out.goals) > params_.max_joint_speed_radps; ++i) {
+    step = std::max(0.1 * dt, step * 0.95 * params_.max_joint_speed_radps / fastest(out.goals));
+    out.goals = goals_at(clock_ + step, &out.desired_tips, &err);
+  }
+  clock_ += step;
+  // what the slower clock could not bring within the limit (an IK still converging) is rate
+  // limited, as a servo's profile velocity would
+  for (int k = 0; k < 30 && dt > 0 && !aborted; ++k) {
+    double max_move = params_.max_joint_speed_radps * dt;
+    out.goals[k] = std::clamp(out.goals[k], last_goals_[k] - max_move, last_goals_[k] + max_move);
+  }
+  out.ik_error_m = err;
+  max_ik_error_m_ = std::max(max_ik_error_m_, err);
+  // the goals' velocity, low passed so that an IK that hesitates between ticks does not turn
+  // into torque spikes through the servos' feedforward
+  const double alpha = dt > 0 ? dt / (dt + params_.feedforward_time_constant_s) : 0.0;
+  for (int k = 0; k < 30; ++k) {
+    double v = dt > 0 && !aborted ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
+    ff_velocity_[k] += alpha * (v - ff_velocity_[k]);
+    out.goal_velocity[k] = ff_velocity_[k];
+  }
+  last_goals_ = out.goals;
+  last_t_ = t;
+  out.phase = phase_;
+  return out;
+}
+
+}  // namespace legi::control

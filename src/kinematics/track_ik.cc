@@ -1,0 +1,90 @@
+// Prioritised damped least squares IK for trajectory tracking (see leg_chain.h).
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "legi/kinematics/leg_chain.h"
+
+namespace legi::kinematics {
+namespace {
+
+using Mat35 = Eigen::Matrix<double, 3, kLegJoints>;
+using Mat55 = Eigen::Matrix<double, kLegJoints, kLegJoints>;
+
+// damped pseudo-inverse of a 3 x 5 matrix
+Eigen::Matrix<double, kLegJoints, 3> DampedPinv(const Mat35& j, double damping) {
+  Eigen::Matrix3d jjt = j * j.transpose();
+  jjt.diagonal().array() += damping * damping;
+  return j.transpose() * jjt.ldlt().solve(Eigen::Matrix3d::Identity());
+}
+
+}  // namespace
+
+IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
+                 const Eigen::Vector3d* target_direction, const LegVector& previous,
+                 int iterations, double damping) {
+  Eigen::Vector3d dir = target_direction ? target_direction->normalized() : Eigen::Vector3d::Zero();
+  // keep a margin from the limits: a leg stretched onto its tibia limit is singular along
+  // itself, and damped least squares could not bend it back
+  const double margin = 0.05;  // radian
+  const LegVector lo = chain.Lower().array() + margin, hi = chain.Upper().array() - margin;
+  auto clamp = [&](const LegVector& v) { return LegVector(v.cwiseMax(lo).cwiseMin(hi)); };
+  LegVector q = clamp(previous);
+  IkResult r;
+  for (int it = 0; it <= iterations; ++it) {
+    // errors at q
+    LegFrames f = chain.Frames(q);
+    Eigen::Vector3d ep = target - f.tip.translation();
+    Eigen::Vector3d axis = f.tip.linear().col(0);
+    r.q = q;
+    r.position_error_m = ep.norm();
+    r.direction_error_rad = target_direction ? std::atan2(axis.cross(dir).norm(), axis.dot(dir)) : 0;
+    r.iterations = it;
+    if (it == iterations) break;
+
+    // a joint held at its (margin) limit that the step would push further is taken out of
+    // both tasks and the step solved again: clamping alone makes the solution chatter at the
+    // edge of the workspace
+    Eigen::Matrix<double, 6, kLegJoints> j6 = chain.Jacobian(q);
+    Eigen::Matrix<bool, kLegJoints, 1> locked = Eigen::Matrix<bool, kLegJoints, 1>::Constant(false);
+    LegVector dq = LegVector::Zero();
+    for (int pass = 0; pass < kLegJoints; ++pass) {
+      Eigen::Matrix<double, 6, kLegJoints> j = j6;
+      for (int i = 0; i < kLegJoints; ++i) {
+        if (locked[i]) j.col(i).setZero();
+      }
+      // primary task: position
+      Mat35 jp = j.topRows<3>();
+      Eigen::Matrix<double, kLegJoints, 3> jp_pinv = DampedPinv(jp, damping);
+      dq = jp_pinv * ep;
+      // secondary task: the tarsus direction, in the null space of the position task. More
+      // damping: its Jacobian is in radian per radian, and near the stretched (singular)
+      // configurations its null-space projection is ill conditioned
+      if (target_direction) {
+        Mat55 null = Mat55::Identity() - jp_pinv * jp;
+        Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - axis * axis.transpose();
+        Mat35 jd = proj * j.bottomRows<3>();
+        Eigen::Vector3d ed = axis.cross(dir);
+        Mat35 jdn = jd * null;
+        dq += DampedPinv(jdn, 5 * damping) * (ed - jd * dq);
+      }
+      bool changed = false;
+      for (int i = 0; i < kLegJoints; ++i) {
+        bool at_lo = q[i] <= lo[i] + 1e-9 && dq[i] < 0;
+        bool at_hi = q[i] >= hi[i] - 1e-9 && dq[i] > 0;
+        if (!locked[i] && (at_lo || at_hi)) {
+          locked[i] = true;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+    for (int i = 0; i < kLegJoints; ++i) {
+      if (locked[i]) dq[i] = 0;
+    }
+    q = clamp(q + dq);
+  }
+  r.converged = r.position_error_m < 1e-4 && (!target_direction || r.direction_error_rad < 1e-3);
+  return r;
+}
+
+}  // namespace legi::kinematics

@@ -1,0 +1,2 @@
+add_library(legi_legipulation STATIC sequence.cc)
+target_link_libraries(legi_legipulation PUBLIC legi_scenario legi_trajectory)

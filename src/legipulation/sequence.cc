@@ -1,0 +1,108 @@
+#include "legi/legipulation/sequence.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace legi::legipulation {
+
+double SideSign(int leg) { return leg >= 3 ? 1.0 : -1.0; }
+
+Eigen::Quaterniond TipDown() {
+  // rotating the tarsus x axis by +90 deg about y points it along -z
+  return Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+}
+
+std::vector<int> ChooseLegs(const std::string& option, const scenario::BehaviourSpec& b,
+                            const ObstacleView& o) {
+  if (b.both_legs || option == "both") return {kLegAR, kLegAL};
+  if (option == "AL") return {kLegAL};
+  if (option == "AR") return {kLegAR};
+  // auto: sweep the obstacle towards the side it already leans to, from the other side
+  return {o.center_m.y() <= 0 ? kLegAL : kLegAR};
+}
+
+Eigen::Vector3d KeyPointFor(const scenario::BehaviourSpec& b, int leg, const ObstacleView& o) {
+  int k = b.key_point - 1;
+  if (SideSign(leg) > 0) return o.key_points_m[k];
+  // mirrored for a right leg: its own side face is the right one
+  const auto& kp = o.key_points_m;
+  switch (k) {
+    case 2: return kp[3];
+    case 3: return kp[2];
+    case 4: return kp[2] + (kp[4] - kp[3]);  // right back centre
+    default: return kp[k];
+  }
+}
+
+LegPlan BuildLegPlan(const scenario::BehaviourSpec& b, int leg, const ObstacleView& o,
+                     const Eigen::Vector3d& tip_start, const trajectory::MotionLimits& limits,
+                     const ReachFn& reach) {
+  LegPlan plan;
+  plan.leg = leg;
+  plan.key_point_m = KeyPointFor(b, leg, o);
+  const double side = SideSign(leg);
+  auto point = [&](const std::string& name) {
+    const scenario::PointSpec& p = b.points.at(name);
+    Eigen::Vector3d off(p.offset_m.x(), side * p.offset_m.y(), p.offset_m.z());
+    Eigen::Vector3d at = off;
+    switch (p.from) {
+      case scenario::PointSpec::From::kKey: at = plan.key_point_m + off; break;
+      case scenario::PointSpec::From::kBody: at = off; break;
+      case scenario::PointSpec::From::kStart: at = tip_start + off; break;
+    }
+    return reach ? reach(at) : at;
+  };
+  std::vector<trajectory::Segment> segments;
+  for (const auto& s : b.segments) {
+    trajectory::Segment seg;
+    seg.name = s.name;
+    seg.order = s.order;
+    seg.end = point(s.to);
+    for (const auto& t : s.through) {
+      seg.desired_points.push_back(point(t.point));
+      seg.desired_t.push_back(t.t);
+    }
+    seg.end_orientation = TipDown();
+    seg.paper_formula = s.paper_formula;
+    segments.push_back(seg);
+  }
+  plan.trajectory = trajectory::Trajectory::Build(tip_start, TipDown(), segments, limits);
+  return plan;
+}
+
+trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::Vector3d& stance_tip,
+                                      const trajectory::MotionLimits& limits, double lift_m) {
+  // straight up, then a quadratic over to a point above the stance tip, then down onto it
+  Eigen::Vector3d up = from + Eigen::Vector3d(0, 0, lift_m);
+  Eigen::Vector3d above = stance_tip + Eigen::Vector3d(0, 0, lift_m);
+  std::vector<trajectory::Segment> segs(3);
+  segs[0].name = "return_up";
+  segs[0].order = 1;
+  segs[0].end = up;
+  segs[1].name = "return_over";
+  segs[1].order = 2;
+  segs[1].end = above;
+  segs[1].desired_points = {0.5 * (up + above) + Eigen::Vector3d(0, 0, 0.02)};
+  segs[1].desired_t = {0.5};
+  segs[2].name = "return_down";
+  segs[2].order = 1;
+  segs[2].end = stance_tip;
+  for (auto& s : segs) s.end_orientation = TipDown();
+  return trajectory::Trajectory::Build(from, TipDown(), segs, limits);
+}
+
+std::optional<OverloadEvent> OverloadMonitor::Check(double time_s,
+                                                    const std::array<double, 30>& readings,
+                                                    const std::vector<int>& legs) const {
+  for (int leg : legs) {
+    for (int j = 0; j < 5; ++j) {
+      int k = leg * 5 + j;
+      if (std::abs(readings[k]) >= threshold_[j]) {
+        return OverloadEvent{time_s, k, readings[k], threshold_[j]};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace legi::legipulation
