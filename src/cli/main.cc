@@ -10,7 +10,9 @@
 #include "legi/batch/batch.h"
 #include "legi/common/error.h"
 #include "legi/common/paths.h"
+#include "legi/experiment/perceive.h"
 #include "legi/experiment/trial.h"
+#include "legi/perception/perceive.h"
 
 namespace {
 
@@ -25,8 +27,8 @@ std::string SelfPath() {
 }
 
 [[noreturn]] void NotYet(const std::string& what) {
-  std::fprintf(stderr, "legipulate: %s is not available yet (it comes with the %s)\n",
-               what.c_str(), what == "--video" ? "video issue" : "perception issue");
+  std::fprintf(stderr, "legipulate: %s is not available yet (it comes with the video issue)\n",
+               what.c_str());
   std::exit(kExitFailed);
 }
 
@@ -115,7 +117,24 @@ int main(int argc, char** argv) {
       if (p_scenario.empty() && p_cloud.empty()) {
         throw legi::InputError("perceive", "", "give --scenario or --cloud");
       }
-      NotYet("perceive");
+      legi::perception::Detection d;
+      if (!p_cloud.empty()) {
+        d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save);
+      } else {
+        if (!p_pose.empty()) {
+          throw legi::InputError("--camera-pose", "", "only with --cloud (a scenario has its camera)");
+        }
+        d = legi::experiment::PerceiveScenario(legi::scenario::LoadScenario(p_scenario),
+                                               p_workspace, p_save);
+      }
+      std::string text = d.ToJson().dump(2) + "\n";
+      if (p_out.empty()) {
+        std::fputs(text.c_str(), stdout);
+      } else {
+        legi::batch::WriteFileAtomic(p_out, text);
+        std::printf("%s\n", d.detected ? "detected" : ("not detected: " + d.failure).c_str());
+      }
+      return kExitOk;
     }
   } catch (const legi::InputError& e) {
     std::fprintf(stderr, "legipulate: %s\n", e.what());

@@ -148,6 +148,38 @@ TEST(Cli, ShardsAndResumeAddUpToTheWholeBatch) {
   EXPECT_EQ(again.code, 2) << again.output;
 }
 
+TEST(Cli, PerceiveOnAScenarioAndOnARecordedCloud) {
+  std::string out = TempDir("perceive");
+  fs::create_directories(out);
+  // the scenario's first frame: the paper's box, where the simulation put it (trial 0)
+  Result r = Legipulate("perceive --scenario " +
+                        legi::test::Source("scenarios/paper/object2_carpet.yaml") + " --out " +
+                        out + "/p.json --save-cloud " + out + "/cloud");
+  ASSERT_EQ(r.code, 0) << r.output;
+  json j = ReadJson(out + "/p.json");
+  EXPECT_TRUE(j["detected"].get<bool>());
+  for (const char* k : {"bbox", "key_points_m", "stage_ms", "points"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["key_points_m"].size(), 5u);
+  EXPECT_NEAR(j["bbox"]["center_m"][0].get<double>(), 0.36, 0.02);
+  EXPECT_NEAR(j["bbox"]["center_m"][1].get<double>(), -0.03, 0.02);
+  EXPECT_TRUE(fs::exists(out + "/cloud/input.pcd"));
+  // the saved cloud goes back in through --cloud with the robot's camera pose
+  Result c = Legipulate("perceive --cloud " + out + "/cloud/input.pcd --camera-pose \"0.19 0 0.2 0 60 0\"");
+  ASSERT_EQ(c.code, 0) << c.output;
+  size_t brace = c.output.find('{');
+  ASSERT_NE(brace, std::string::npos) << c.output;
+  json k = json::parse(c.output.substr(brace));
+  EXPECT_TRUE(k["detected"].get<bool>());
+  EXPECT_NEAR(k["bbox"]["center_m"][0].get<double>(), j["bbox"]["center_m"][0].get<double>(), 0.01);
+  // bad input: exit 2, nothing written
+  EXPECT_EQ(Legipulate("perceive --cloud /nonexistent.pcd --out " + out + "/x.json").code, 2);
+  EXPECT_EQ(Legipulate("perceive --cloud " + out + "/cloud/input.pcd --camera-pose \"1 2\" --out " +
+                       out + "/y.json").code, 2);
+  EXPECT_FALSE(fs::exists(out + "/x.json"));
+  EXPECT_FALSE(fs::exists(out + "/y.json"));
+  EXPECT_EQ(Legipulate("perceive").code, 2);
+}
+
 TEST(Cli, JunitReportHasACasePerScenario) {
   std::string out = TempDir("junit");
   Legipulate("batch " + legi::test::Source("scenarios/paper/object2_marble.yaml") +

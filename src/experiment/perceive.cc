@@ -1,0 +1,35 @@
+#include "legi/experiment/perceive.h"
+
+#include "legi/perception/cloud.h"
+#include "legi/perception/perceive.h"
+#include "legi/sensor/depth_camera.h"
+#include "legi/sim/world.h"
+
+namespace legi::experiment {
+
+perception::Detection PerceiveScenario(const scenario::Scenario& s, const std::string& workspace,
+                                       const std::string& save_cloud_dir) {
+  // every option first
+  scenario::PerceptionParams params = s.perception;
+  if (!workspace.empty()) params.workspace = perception::ParseWorkspace(workspace);
+
+  // trial 0's world, the robot at stance, one frame
+  sim::ModelFiles files = sim::ModelFiles::Default();
+  Rng rng(Rng::Mix(s.seed, 1));
+  sim::WorldSpec world = sim::BuildWorld(s, files, rng);
+  sim::Simulation sim(world, scenario::LoadServoConfig(files.servos));
+  sim::CheckPlacement(s, sim);
+  sim.Reset(s.seed);
+  sensor::DepthCamera camera(sim, s.camera, Rng::Mix(s.seed, 2));
+  mj_forward(sim.model(), sim.mutable_data());
+  DepthImage frame = camera.Capture(sim.model(), sim.mutable_data());
+
+  perception::ObstacleDetector detector(params);
+  perception::Detection d = detector.Detect(frame);
+  if (!save_cloud_dir.empty()) {
+    perception::SaveInputCloud(perception::CloudFromDepth(frame), save_cloud_dir);
+  }
+  return d;
+}
+
+}  // namespace legi::experiment
