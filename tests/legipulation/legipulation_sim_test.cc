@@ -1,0 +1,392 @@
+// Legipulation in the simulation (issue 4, "Show"): a front leg follows a push_aside trajectory
+// with no object in the world and tracks it within 5 mm; pushing against a fixed wall trips the
+// overload detector, the leg gets back to stance with no servo shut down and the robot standing;
+// the overload thresholds are honoured per joint.
+//
+// Wired as experiment::RunTrial wires a trial: 100 Hz controller on the servos' readings, the
+// servos' bus cycle every 10 physics steps, the tracking error as the desired tip against the
+// true tip site, both in the current torso frame. The obstacle view is the ground truth key
+// points of a virtual box (the paper's Object 2, 300 x 224 x 115 mm at (0.36, -0.03)).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "legi/control/manipulation.h"
+#include "legi/control/stance.h"
+#include "legi/kinematics/leg_chain.h"
+#include "legi/legipulation/sequence.h"
+#include "legi/scenario/behaviour_spec.h"
+#include "legi/sim/world.h"
+#include "test_util.h"
+
+namespace legi {
+namespace {
+
+// the paper's Object 2 (scenarios/paper/object2_carpet.yaml): 300 mm along body y, 224 mm
+// along x, 115 mm high, centred at (0.36, -0.03) on the floor, yaw 0
+constexpr double kBoxX = 0.36, kBoxY = -0.03;
+constexpr double kBoxDepth = 0.224, kBoxWidth = 0.300, kBoxHeight = 0.115;
+
+// the key points as a perfect perception reports them (perception::KeyPoints of the box,
+// written out: the paper's Figure 4 order, body frame with the floor at ground_z)
+legipulation::ObstacleView BoxView(double ground_z) {
+  legipulation::ObstacleView v;
+  const Eigen::Vector3d c(kBoxX, kBoxY, ground_z + kBoxHeight / 2);
+  const Eigen::Vector3d f = Eigen::Vector3d::UnitX(), l = Eigen::Vector3d::UnitY();
+  v.key_points_m[0] = c - kBoxDepth / 2 * f + kBoxHeight / 2 * Eigen::Vector3d::UnitZ();
+  v.key_points_m[1] = c - kBoxDepth / 2 * f;
+  v.key_points_m[2] = c - kBoxWidth / 2 * l;
+  v.key_points_m[3] = c + kBoxWidth / 2 * l;
+  v.key_points_m[4] = c + kBoxWidth / 2 * l + kBoxDepth / 2 * f;
+  v.center_m = c;
+  v.ground_z_m = ground_z;
+  return v;
+}
+
+struct TorsoPose {
+  Eigen::Vector3d p;
+  Eigen::Quaterniond q;
+  double tilt_deg;
+};
+
+TorsoPose TorsoOf(const sim::Simulation& sim) {
+  const mjtNum* p = sim.data()->qpos + sim.robot().root_qpos;
+  TorsoPose t;
+  t.p = Eigen::Vector3d(p[0], p[1], p[2]);
+  t.q = Eigen::Quaterniond(p[3], p[4], p[5], p[6]);
+  double zz = 1 - 2 * (p[4] * p[4] + p[5] * p[5]);
+  t.tilt_deg = std::acos(std::clamp(zz, -1.0, 1.0)) * 180 / M_PI;
+  return t;
+}
+
+std::string JointName(int k) {
+  return std::string(kinematics::LegNames()[k / 5]) + "_" + kinematics::JointNames()[k % 5];
+}
+
+// what one manipulation did
+struct Outcome {
+  int leg = -1;
+  // tracking over the motion phase: desired (this cycle's) against the true tip site
+  double motion_max_m = 0, motion_rms_m = 0;
+  int motion_cycles = 0;
+  // the same against the previous cycle's desired tip (the goal the servos were given): the
+  // one cycle of transport the measurement above includes, taken out (diagnosis only)
+  double motion_max_prev_m = 0;
+  double max_ik_error_m = 0;
+  std::optional<legipulation::OverloadEvent> overload;
+  std::array<double, 30> peak_motion_reading{};  // |reading| seen in the motion phase
+  std::vector<std::pair<double, std::array<double, 30>>> motion_readings;  // (t, readings)
+  double leg_to_stance_encoders_m = 0;  // URDF tip from the encoders vs the stance tip
+  double leg_to_stance_site_m = 0;      // true tip site (torso frame) vs the stance tip
+  bool any_shutdown = false;
+  std::vector<int> shutdown_joints;
+  double peak_abs_effort_leg = 0;       // true effort, the manipulating leg, noise free
+  double max_tilt_deg = 0;
+  double torso_z_start = 0, torso_z_end = 0;
+  bool fell = false;
+  std::string warnings;
+  double t_motion_start = -1, t_motion_end = -1;
+};
+
+class Legipulation : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    files_ = sim::ModelFiles::Default();
+    servo_ = scenario::LoadServoConfig(files_.servos);
+    kin_ = kinematics::RobotKinematics::FromUrdf(test::Source("models/weaver/weaver.urdf"));
+    auto behaviours = scenario::LoadBehaviours(test::Source("models/behaviours.yaml"));
+    ASSERT_TRUE(behaviours.count("push_aside"));
+    push_aside_ = behaviours.at("push_aside");
+  }
+
+  // A world with no objects (carpet); `extra_geoms` are appended to its worldbody (static).
+  std::unique_ptr<sim::Simulation> MakeSim(const std::string& extra_geoms = "") {
+    scenario::Scenario s;
+    s.file = "(test)";
+    s.name = "legipulation";
+    s.surface = "carpet";
+    Rng rng(7);
+    sim::WorldSpec w = sim::BuildWorld(s, files_, rng);
+    if (!extra_geoms.empty()) {
+      size_t at = w.xml.rfind("</worldbody>");
+      EXPECT_NE(at, std::string::npos);
+      w.xml.insert(at, extra_geoms);
+    }
+    auto sim = std::make_unique<sim::Simulation>(w, servo_);
+    sim->Reset(7);
+    return sim;
+  }
+
+  // settle, then one manipulation of `leg` ("auto" chooses from the box's side) with `params`
+  Outcome Manipulate(sim::Simulation& sim, const std::string& leg_option,
+                 const control::ManipulationParams& params) {
+    Outcome r;
+    control::JointArray stance_q;
+    for (int k = 0; k < 30; ++k) stance_q[k] = sim.stance()[k];
+    control::StanceController stance(kin_, stance_q);
+    const int bus_steps = std::max(1, static_cast<int>(std::lround(servo_.bus_period_s /
+                                                                   sim.timestep())));
+    auto step = [&] {
+      sim.Step();
+      r.max_tilt_deg = std::max(r.max_tilt_deg, TorsoOf(sim).tilt_deg);
+    };
+    auto stand = [&](double seconds) {
+      int n = static_cast<int>(std::lround(seconds / sim.timestep()));
+      for (int i = 0; i < n; ++i) {
+        if (i % bus_steps == 0) sim.servos().BusCycle();
+        step();
+      }
+    };
+    stand(1.0);  // settle from the keyframe; the body frame is the settled torso
+    const TorsoPose start = TorsoOf(sim);
+    r.torso_z_start = start.p.z();
+    legipulation::ObstacleView view = BoxView(-start.p.z());
+    std::vector<int> legs = legipulation::ChooseLegs(leg_option, push_aside_, view);
+    EXPECT_EQ(legs.size(), 1u);
+    r.leg = legs[0];
+    control::ManipulationController ctl(stance, push_aside_, legs, view, params);
+
+    double sq = 0;
+    std::optional<Eigen::Vector3d> prev_desired;
+    const double t0 = sim.time();
+    int steps = 0;
+    const int max_steps = static_cast<int>(40.0 / sim.timestep());
+    while (!ctl.done()) {
+      if (steps++ > max_steps) {
+        ADD_FAILURE() << "manipulation did not finish in 40 s";
+        break;
+      }
+      if ((steps - 1) % bus_steps == 0) {
+        sim.servos().BusCycle();
+        control::JointArray pos, eff;
+        auto q = sim.JointPositions();
+        for (int k = 0; k < 30; ++k) {
+          pos[k] = q[k];
+          eff[k] = sim.servos().reading(k);
+        }
+        // the cycles the monitor checks: those that start in the motion phase
+        if (ctl.phase() == control::Phase::kMotion) r.motion_readings.emplace_back(sim.time() - t0, eff);
+        control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);
+        for (int k = 0; k < 30; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
+        if (out.phase == control::Phase::kMotion) {
+          if (r.t_motion_start < 0) r.t_motion_start = sim.time() - t0;
+          r.t_motion_end = sim.time() - t0;
+          for (int k = 0; k < 30; ++k) {
+            r.peak_motion_reading[k] = std::max(r.peak_motion_reading[k], std::abs(eff[k]));
+          }
+          const TorsoPose tp = TorsoOf(sim);
+          for (const auto& [l, desired] : out.desired_tips) {
+            Eigen::Vector3d site(sim.data()->site_xpos + 3 * sim.robot().tip_site[l]);
+            Eigen::Vector3d actual = tp.q.conjugate() * (site - tp.p);
+            double e = (desired - actual).norm();
+            if (diag_) {
+              kinematics::LegVector gq, eq;
+              for (int j = 0; j < 5; ++j) { gq[j] = out.goals[l * 5 + j]; eq[j] = pos[l * 5 + j]; }
+              Eigen::Vector3d fk_goal = kin_.leg(l).TipPose(gq).translation();
+              Eigen::Vector3d fk_enc = kin_.leg(l).TipPose(eq).translation();
+              std::printf("DIAG t=%.2f e=%.2f ik=%.2f enc_vs_site=%.2f goal_vs_enc=%.2f ikerr_out=%.2f d=(%.3f %.3f %.3f)\n",
+                          sim.time() - t0, 1e3 * e, 1e3 * (fk_goal - desired).norm(),
+                          1e3 * (fk_enc - actual).norm(), 1e3 * (fk_goal - fk_enc).norm(),
+                          1e3 * out.ik_error_m, desired.x(), desired.y(), desired.z());
+            }
+            sq += e * e;
+            ++r.motion_cycles;
+            r.motion_max_m = std::max(r.motion_max_m, e);
+            if (prev_desired) {
+              r.motion_max_prev_m = std::max(r.motion_max_prev_m, (*prev_desired - actual).norm());
+            }
+            prev_desired = desired;
+          }
+        } else {
+          prev_desired.reset();
+        }
+      }
+      step();
+      if (sim.Diverged()) {
+        ADD_FAILURE() << "simulation diverged at t=" << sim.time();
+        break;
+      }
+    }
+    r.motion_rms_m = r.motion_cycles ? std::sqrt(sq / r.motion_cycles) : 0;
+    r.max_ik_error_m = ctl.max_ik_error_m();
+    r.overload = ctl.overload();
+    // back at stance: the tip from the encoders (as RunTrial scores it) and the true tip site
+    auto q = sim.JointPositions();
+    kinematics::LegVector lq;
+    for (int j = 0; j < 5; ++j) lq[j] = q[r.leg * 5 + j];
+    const Eigen::Vector3d stance_tip = stance.stance_tips()[r.leg];
+    r.leg_to_stance_encoders_m = (kin_.leg(r.leg).TipPose(lq).translation() - stance_tip).norm();
+    {
+      const TorsoPose tp = TorsoOf(sim);
+      Eigen::Vector3d site(sim.data()->site_xpos + 3 * sim.robot().tip_site[r.leg]);
+      r.leg_to_stance_site_m = (tp.q.conjugate() * (site - tp.p) - stance_tip).norm();
+    }
+    stand(1.0);  // stand a while after, as a trial does before scoring
+    const TorsoPose end = TorsoOf(sim);
+    r.torso_z_end = end.p.z();
+    r.fell = r.max_tilt_deg > 30.0 || end.p.z() < 0.5 * start.p.z();
+    r.any_shutdown = sim.servos().any_shutdown();
+    for (int k = 0; k < 30; ++k) {
+      if (sim.servos().shutdown(k)) r.shutdown_joints.push_back(k);
+      if (k / 5 == r.leg) r.peak_abs_effort_leg = std::max(r.peak_abs_effort_leg,
+                                                           sim.servos().peak_abs_effort(k));
+    }
+    r.warnings = sim.Warnings();
+    return r;
+  }
+
+  static void Report(const char* what, const Outcome& r) {
+    std::printf("[%s] leg %s: motion %.2f..%.2f s, %d cycles: tip error max %.2f mm, rms %.2f mm "
+                "(vs previous cycle's goal: max %.2f mm); IK max %.2f mm; leg peak |effort| %.0f; "
+                "back at stance %.1f mm (encoders) %.1f mm (site); tilt max %.2f deg; torso z "
+                "%.4f -> %.4f m; shutdown %s\n",
+                what, kinematics::LegNames()[r.leg], r.t_motion_start, r.t_motion_end,
+                r.motion_cycles, 1e3 * r.motion_max_m, 1e3 * r.motion_rms_m,
+                1e3 * r.motion_max_prev_m, 1e3 * r.max_ik_error_m, r.peak_abs_effort_leg,
+                1e3 * r.leg_to_stance_encoders_m, 1e3 * r.leg_to_stance_site_m, r.max_tilt_deg,
+                r.torso_z_start, r.torso_z_end, r.any_shutdown ? "YES" : "no");
+    std::printf("[%s] peak |reading| in motion, %s coxa..tarsus:", what,
+                kinematics::LegNames()[r.leg]);
+    for (int j = 0; j < 5; ++j) std::printf(" %.0f", r.peak_motion_reading[r.leg * 5 + j]);
+    std::printf("\n");
+    if (r.overload) {
+      std::printf("[%s] overload: joint %s, effort %.1f >= threshold %.0f at t = %.3f s\n", what,
+                  JointName(r.overload->joint).c_str(), r.overload->effort, r.overload->threshold,
+                  r.overload->time_s);
+    }
+    std::fflush(stdout);
+  }
+
+  bool diag_ = std::getenv("LEGI_DIAG") != nullptr;
+  sim::ModelFiles files_;
+  scenario::ServoConfig servo_;
+  kinematics::RobotKinematics kin_;
+  scenario::BehaviourSpec push_aside_;
+};
+
+// 1. push_aside in free air: the leg tracks its trajectory within the issue's 5 mm, for the
+// leg "auto" chooses (the box leans right, so AL sweeps it) and for the mirrored one.
+TEST_F(Legipulation, PushAsideWithNoObjectTracksWithinFiveMillimetres) {
+  for (const char* leg : {"auto", "AR"}) {
+    SCOPED_TRACE(leg);
+    auto sim = MakeSim();
+    Outcome r = Manipulate(*sim, leg, control::ManipulationParams());
+    Report(leg, r);
+    if (std::string(leg) == "auto") {
+      EXPECT_EQ(r.leg, legipulation::kLegAL);
+    }
+    EXPECT_GT(r.motion_cycles, 100) << "the motion phase ran";
+    EXPECT_LT(r.motion_max_m, 0.005) << "max tip error over the motion phase (m)";
+    EXPECT_LT(r.motion_rms_m, r.motion_max_m + 1e-12);
+    // nothing in the way: no overload at the paper's 3200, no shutdown, standing, at stance
+    EXPECT_FALSE(r.overload.has_value());
+    EXPECT_FALSE(r.any_shutdown);
+    EXPECT_FALSE(r.fell);
+    EXPECT_LT(r.leg_to_stance_encoders_m, 0.02);
+    EXPECT_EQ(r.warnings, "");
+  }
+}
+
+// 2. A fixed wall where the sweep goes: the box welded in place (a static geom of the box's
+// size, colliding with the legs as objects do). The detector trips, the leg is back at stance,
+// no servo shut down, the robot did not fall.
+TEST_F(Legipulation, PushingAFixedWallTripsOverloadAndReturnsToStance) {
+  char wall[512];
+  std::snprintf(wall, sizeof wall,
+                "<geom name=\"wall\" type=\"box\" pos=\"%.4f %.4f %.4f\" size=\"%.4f %.4f %.4f\" "
+                "contype=\"1\" conaffinity=\"3\" friction=\"0.5 0.005 0.0001\"/>",
+                kBoxX, kBoxY, kBoxHeight / 2, kBoxDepth / 2, kBoxWidth / 2, kBoxHeight / 2);
+  auto sim = MakeSim(wall);
+  ASSERT_GE(mj_name2id(sim->model(), mjOBJ_GEOM, "wall"), 0);
+  control::ManipulationParams params;
+  Outcome r = Manipulate(*sim, "auto", params);
+  Report("wall", r);
+  ASSERT_TRUE(r.overload.has_value()) << "pushing a fixed wall did not trip the detector";
+  EXPECT_EQ(r.overload->joint / 5, r.leg) << "tripped on the manipulating leg";
+  EXPECT_GE(std::abs(r.overload->effort), r.overload->threshold);
+  EXPECT_EQ(r.overload->threshold, params.overload_threshold[r.overload->joint % 5]);
+  EXPECT_GT(r.overload->time_s, r.t_motion_start) << "during the motion";
+  EXPECT_FALSE(r.any_shutdown) << "shut down: " << (r.shutdown_joints.empty()
+                                                         ? std::string()
+                                                         : JointName(r.shutdown_joints[0]));
+  EXPECT_LT(r.peak_abs_effort_leg, servo_.shutdown_effort);
+  EXPECT_LT(r.leg_to_stance_encoders_m, 0.02) << "leg back at its stance tip (encoders, m)";
+  EXPECT_LT(r.leg_to_stance_site_m, 0.02) << "leg back at its stance tip (true site, m)";
+  EXPECT_FALSE(r.fell) << "tilt " << r.max_tilt_deg << " deg";
+  EXPECT_EQ(r.warnings, "");
+}
+
+// 3. Per-joint thresholds: in free air, one joint's threshold set below what that joint reads
+// during the motion (the others at the paper's 3200) trips on that joint, at the first cycle
+// its reading crosses.
+TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
+  auto free_sim = MakeSim();
+  Outcome free = Manipulate(*free_sim, "auto", control::ManipulationParams());
+  ASSERT_FALSE(free.overload.has_value());
+  const int leg = free.leg;
+  int tested = 0;
+  for (int j = 0; j < 5; ++j) {
+    const double peak = free.peak_motion_reading[leg * 5 + j];
+    if (peak < 200) continue;  // a joint that hardly works in this motion
+    SCOPED_TRACE(JointName(leg * 5 + j));
+    control::ManipulationParams params;
+    params.overload_threshold[j] = std::round(0.6 * peak);
+    auto sim = MakeSim();
+    Outcome r = Manipulate(*sim, "auto", params);
+    ASSERT_TRUE(r.overload.has_value()) << "threshold " << params.overload_threshold[j]
+                                        << " under the free-air peak " << peak;
+    std::printf("[threshold %s = %.0f (free-air peak %.0f)] overload on %s, effort %.1f at "
+                "t = %.3f s; back at stance %.1f mm\n",
+                JointName(leg * 5 + j).c_str(), params.overload_threshold[j], peak,
+                JointName(r.overload->joint).c_str(), r.overload->effort, r.overload->time_s,
+                1e3 * r.leg_to_stance_encoders_m);
+    EXPECT_EQ(r.overload->joint, leg * 5 + j);
+    EXPECT_EQ(r.overload->threshold, params.overload_threshold[j]);
+    EXPECT_GE(std::abs(r.overload->effort), params.overload_threshold[j]);
+    // the first motion cycle with any watched reading at or over its threshold is the event
+    double first = -1;
+    for (const auto& [t, e] : r.motion_readings) {
+      for (int jj = 0; jj < 5 && first < 0; ++jj) {
+        if (std::abs(e[leg * 5 + jj]) >= params.overload_threshold[jj]) first = t;
+      }
+      if (first >= 0) break;
+    }
+    EXPECT_NEAR(r.overload->time_s, first, 1e-9);
+    EXPECT_FALSE(r.any_shutdown);
+    EXPECT_LT(r.leg_to_stance_encoders_m, 0.02);
+    ++tested;
+  }
+  EXPECT_GE(tested, 2) << "joints that work enough in the motion to test";
+}
+
+// The monitor alone: absolute readings, a threshold per joint of a leg, only the watched legs.
+TEST(OverloadMonitor, PerJointThresholdsOnWatchedLegsOnly) {
+  legipulation::OverloadMonitor m({3200, 1000, 3200, 3200, 3200});
+  std::array<double, 30> e{};
+  EXPECT_FALSE(m.Check(0.1, e, {5}));
+  e[5 * 5 + 1] = -999;  // AL coxat, under its own threshold
+  e[5 * 5 + 0] = 3199;  // AL coxa, under 3200
+  EXPECT_FALSE(m.Check(0.2, e, {5}));
+  e[5 * 5 + 1] = -1000;  // at the threshold counts
+  auto ev = m.Check(0.3, e, {5});
+  ASSERT_TRUE(ev);
+  EXPECT_EQ(ev->joint, 26);
+  EXPECT_EQ(ev->effort, -1000);
+  EXPECT_EQ(ev->threshold, 1000);
+  EXPECT_EQ(ev->time_s, 0.3);
+  // the same reading on a leg that is not watched is ignored
+  std::array<double, 30> other{};
+  other[0 * 5 + 1] = 5000;
+  EXPECT_FALSE(m.Check(0.4, other, {5}));
+  EXPECT_TRUE(m.Check(0.4, other, {0}));
+}
+
+}  // namespace
+}  // namespace legi
