@@ -1,10 +1,12 @@
 // One IK solve of the front right leg (target: under 20 us).
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "ik_seed.h"
 #include "legi/kinematics/leg_chain.h"
 
 namespace {
@@ -93,10 +95,49 @@ void BM_IkWorkspaceFromStancePositionOnly(benchmark::State& state) {
   Run(state, t, false);
 }
 
+// how often a solve still needs the restart seeds: the stance seed's try, then the analytic
+// guess's try (what SolveIk does before its restarts), on the workspace targets
+void RestartCounts(const char* what, const std::vector<Target>& targets, bool with_direction) {
+  const LegChain& chain = Weaver().leg(0);
+  int seed_ok = 0, guess_ok = 0, guess_alone_ok = 0, restarts = 0, converged = 0;
+  for (const Target& t : targets) {
+    const Eigen::Vector3d* d = with_direction ? &t.direction : nullptr;
+    Eigen::Vector3d dir = t.direction.normalized();
+    const Eigen::Vector3d* dn = with_direction ? &dir : nullptr;
+    LegVector guess;
+    bool have = legi::kinematics::internal::AnalyticIkSeed(chain, t.position, dn, &guess);
+    bool g = have && legi::kinematics::internal::SolveIkFrom(chain, t.position, dn, guess,
+                                                            legi::kinematics::IkOptions())
+                         .converged;
+    bool s = legi::kinematics::internal::SolveIkFrom(chain, t.position, dn, Stance(),
+                                                    legi::kinematics::IkOptions())
+                 .converged;
+    seed_ok += s;
+    guess_alone_ok += g;
+    guess_ok += !s && g;
+    restarts += !s && !g;
+    converged += legi::kinematics::SolveIk(chain, t.position, d, Stance()).converged;
+  }
+  std::printf("%-34s %zu targets: stance seed converges %d, analytic guess alone %d; "
+              "guess rescues %d, restarts still needed %d (%.1f%%); SolveIk converged %d\n",
+              what, targets.size(), seed_ok, guess_alone_ok, guess_ok, restarts,
+              100.0 * restarts / targets.size(), converged);
+}
+
 }  // namespace
+
+int main(int argc, char** argv) {
+  RestartCounts("workspace, with direction", WorkspaceTargets(Weaver().leg(0)), true);
+  RestartCounts("workspace, position only", WorkspaceTargets(Weaver().leg(0)), false);
+  RestartCounts("tracking, with direction", TrackingTargets(Weaver().leg(0)), true);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
 
 BENCHMARK(BM_IkTrackingStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IkTrackingStepPositionOnly)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IkWorkspaceFromStance)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IkWorkspaceFromStancePositionOnly)->Unit(benchmark::kMicrosecond);
-BENCHMARK_MAIN();

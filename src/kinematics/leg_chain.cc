@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "legi/common/error.h"
+#include "ik_seed.h"
 
 namespace legi::kinematics {
 
@@ -195,7 +196,105 @@ const std::vector<LegVector>& RestartFractions() {
   return kSeeds;
 }
 
+// angle of v about the unit axis a, from e1 towards e2 = a x e1
+double AngleIn(const Eigen::Vector3d& v, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2) {
+  return std::atan2(v.dot(e2), v.dot(e1));
+}
+
+double Wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
 }  // namespace
+
+namespace internal {
+
+bool AnalyticIkSeed(const LegChain& chain, const Eigen::Vector3d& target_position,
+                    const Eigen::Vector3d* target_direction, LegVector* q_out) {
+  const std::vector<ChainJoint>& jt = chain.joints();
+  if (jt.size() != kLegJoints) return false;
+  // femur, tibia and tarsus turn about one axis, their origins only translate
+  const Eigen::Vector3d a = jt[2].axis;
+  for (int i = 3; i < kLegJoints; ++i) {
+    if (!jt[i].axis.isApprox(a, 1e-9) || !jt[i].origin.linear().isIdentity(1e-9)) return false;
+  }
+  const LegFrames zero = chain.Frames(LegVector::Zero());
+
+  // the leg's plane in the femur joint's frame: e1 along the femur link, e2 = a x e1
+  auto in_plane = [&](const Eigen::Vector3d& v) { return v - a.dot(v) * a; };
+  Eigen::Vector3d e1 = in_plane(jt[3].origin.translation());
+  if (e1.norm() < 1e-9) return false;
+  e1.normalize();
+  const Eigen::Vector3d e2 = a.cross(e1);
+  const double l1 = in_plane(jt[3].origin.translation()).norm();
+  const Eigen::Vector3d l2v = in_plane(jt[4].origin.translation());
+  const double l2 = l2v.norm(), alpha2 = AngleIn(l2v, e1, e2);
+  // tip offset and tarsus direction (the tip's x axis) in the tarsus joint's frame
+  const Eigen::Isometry3d tip_off = zero.joint[4].inverse() * zero.tip;
+  const Eigen::Vector3d tv = in_plane(tip_off.translation());
+  const double lt = tv.norm(), alpha_t = AngleIn(tv, e1, e2);
+  const double alpha_d = AngleIn(tip_off.linear().col(0), e1, e2);
+  if (l1 < 1e-9 || l2 < 1e-9) return false;
+
+  LegVector q = LegVector::Zero();
+  // coxat (coxa 0): aim the leg's plane at the target about the coxat axis
+  const Eigen::Isometry3d& c0 = zero.joint[1];  // coxat frame at angle 0
+  const Eigen::Vector3d a1 = jt[1].axis;
+  Eigen::Vector3d u = jt[2].origin.linear() * e1;
+  u -= a1.dot(u) * a1;
+  if (u.norm() < 1e-9) return false;
+  u.normalize();
+  const Eigen::Vector3d p_c = c0.inverse() * target_position;
+  Eigen::Vector3d r = p_c - jt[2].origin.translation();
+  r -= a1.dot(r) * a1;
+  if (r.norm() > 1e-9) q[1] = Wrap(AngleIn(r, u, a1.cross(u)));
+
+  // the femur joint's frame at that coxat angle; target and direction in it
+  const Eigen::Isometry3d f =
+      c0 * Eigen::AngleAxisd(q[1], a1) * jt[2].origin;
+  const Eigen::Vector3d p = f.inverse() * target_position;
+  const Eigen::Vector3d dir_body =
+      target_direction ? target_direction->normalized() : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d d = f.linear().transpose() * dir_body;
+  const double sum = AngleIn(d, e1, e2) - alpha_d;  // femur + tibia + tarsus
+  const double px = p.dot(e1) - lt * std::cos(sum + alpha_t);
+  const double pz = p.dot(e2) - lt * std::sin(sum + alpha_t);
+
+  // planar two-link to the tarsus joint, knee up
+  double dist = std::hypot(px, pz);
+  dist = std::clamp(dist, std::abs(l1 - l2) + 1e-9, l1 + l2 - 1e-9);
+  const double c = std::clamp((l1 * l1 + dist * dist - l2 * l2) / (2 * l1 * dist), -1.0, 1.0);
+  q[2] = std::atan2(pz, px) + std::acos(c);
+  const double kx = l1 * std::cos(q[2]), kz = l1 * std::sin(q[2]);
+  const double link2 = std::atan2(pz - kz, px - kx);
+  q[3] = Wrap(link2 - alpha2 - q[2]);
+  q[4] = Wrap(sum - q[2] - q[3]);
+  *q_out = chain.Clamp(q);
+  return true;
+}
+
+IkResult SolveIkFrom(const LegChain& chain, const Eigen::Vector3d& target_position,
+                     const Eigen::Vector3d* d, const LegVector& seed, const IkOptions& options) {
+  Attempt a = DescendTask(chain, target_position, d, seed, options);
+  int iterations = a.iterations;
+  if (d && a.pos_err > options.position_tolerance_m) {
+    Attempt b = DescendTask(chain, target_position, nullptr, a.q, options);
+    iterations += b.iterations;
+    if (b.pos_err + 1e-6 < a.pos_err) {
+      Eigen::Vector3d axis = chain.TipPose(b.q).linear().col(0);
+      b.dir_err = std::atan2(axis.cross(*d).norm(), axis.dot(*d));
+      a = b;
+    }
+  }
+  IkResult r;
+  r.q = a.q;
+  r.position_error_m = a.pos_err;
+  r.direction_error_rad = d ? a.dir_err : 0.0;
+  r.iterations = iterations;
+  r.converged = a.pos_err < options.position_tolerance_m &&
+                (!d || a.dir_err < options.direction_tolerance_rad);
+  return r;
+}
+
+}  // namespace internal
 
 IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& seed,
@@ -204,41 +303,31 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
   if (target_direction) dir = target_direction->normalized();
   const Eigen::Vector3d* d = target_direction ? &dir : nullptr;
   const LegVector lo = chain.Lower(), range = chain.Upper() - chain.Lower();
-  // one try: position and direction together; if the position cannot be reached that way,
-  // position alone (position first, orientation when reachable)
   int iterations = 0;
   auto attempt = [&](const LegVector& from) {
-    Attempt a = DescendTask(chain, target_position, d, from, options);
+    IkResult a = internal::SolveIkFrom(chain, target_position, d, from, options);
     iterations += a.iterations;
-    if (d && a.pos_err > options.position_tolerance_m) {
-      Attempt b = DescendTask(chain, target_position, nullptr, a.q, options);
-      iterations += b.iterations;
-      if (b.pos_err + 1e-6 < a.pos_err) {
-        Eigen::Vector3d axis = chain.TipPose(b.q).linear().col(0);
-        b.dir_err = std::atan2(axis.cross(dir).norm(), axis.dot(dir));
-        a = b;
-      }
-    }
     return a;
   };
-  auto done = [&](const Attempt& a) {
-    return a.pos_err < options.position_tolerance_m &&
-           (!d || a.dir_err < options.direction_tolerance_rad);
+  auto better = [&](const IkResult& a, const IkResult& b) {
+    Attempt x{a.q, a.position_error_m, a.direction_error_rad, 0};
+    Attempt y{b.q, b.position_error_m, b.direction_error_rad, 0};
+    return Better(x, y, d != nullptr, options);
   };
-  // from the seed, then from restart seeds until one converges
-  Attempt best = attempt(seed);
-  for (size_t k = 0; k < RestartFractions().size() && !done(best); ++k) {
-    LegVector from = lo + range.cwiseProduct(RestartFractions()[k]);
-    Attempt a = attempt(from);
-    if (Better(a, best, d != nullptr, options)) best = a;
+  // from the seed, then from the analytic guess, then from restart seeds until one converges
+  IkResult best = attempt(seed);
+  LegVector guess;
+  if (!best.converged && internal::AnalyticIkSeed(chain, target_position, d, &guess)) {
+    IkResult a = attempt(guess);
+    if (better(a, best)) best = a;
   }
-  IkResult r;
-  r.q = best.q;
-  r.position_error_m = best.pos_err;
-  r.direction_error_rad = d ? best.dir_err : 0.0;
-  r.iterations = iterations;
-  r.converged = done(best);
-  return r;
+  for (size_t k = 0; k < RestartFractions().size() && !best.converged; ++k) {
+    LegVector from = lo + range.cwiseProduct(RestartFractions()[k]);
+    IkResult a = attempt(from);
+    if (better(a, best)) best = a;
+  }
+  best.iterations = iterations;
+  return best;
 }
 
 namespace {
