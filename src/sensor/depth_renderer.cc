@@ -110,11 +110,15 @@ void DepthRenderer::Render(const mjModel* m, mjData* d, std::vector<float>* dept
   gl_.MakeCurrent();
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
 
-  // scene from the state, then the GL render of the camera's viewport
-  mjv_updateScene(m, d, &option_, &perturb_, &camera_, mjCAT_ALL, &scene_);
+  // scene from the state (no decor: a camera does not see sites, frames or labels), then the GL
+  // render of the camera's viewport. Depth alone: segmentation colours (no lighting, textures,
+  // skybox, reflections or shadows to shade), the same geometry and so the same depth buffer.
+  mjv_updateScene(m, d, &option_, &perturb_, &camera_,
+                  options_.sensor_settings ? mjCAT_STATIC | mjCAT_DYNAMIC : mjCAT_ALL, &scene_);
   if (options_.sensor_settings) {
     scene_.flags[mjRND_SHADOW] = 0;
     scene_.flags[mjRND_REFLECTION] = 0;
+    scene_.flags[mjRND_SEGMENT] = rgb ? 0 : 1;
   }
   mjrRect viewport = {0, 0, width_px_, height_px_};
   mjr_render(viewport, &scene_, &context_);
@@ -125,13 +129,20 @@ void DepthRenderer::Render(const mjModel* m, mjData* d, std::vector<float>* dept
   near_m_ = scene_.camera[0].frustum_near;
   far_m_ = scene_.camera[0].frustum_far;
 
-  // linear metres, rows flipped to top-down
+  // linear metres, rows flipped to top-down: z = n / ((1 - d) + d n / f), in float (1 - d is
+  // exact for d in [0.5, 1], so no cancellation near the far plane), vectorised
   const size_t w = static_cast<size_t>(width_px_);
   depth_m->resize(w * height_px_);
+  const float n = static_cast<float>(near_m_);
+  const float nf = static_cast<float>(near_m_ / far_m_);
   for (int r = 0; r < height_px_; ++r) {
-    const float* src = raw_depth_.data() + static_cast<size_t>(r) * w;
-    float* dst = depth_m->data() + static_cast<size_t>(height_px_ - 1 - r) * w;
-    for (size_t u = 0; u < w; ++u) dst[u] = LinearDepthM(src[u], near_m_, far_m_);
+    const float* __restrict src = raw_depth_.data() + static_cast<size_t>(r) * w;
+    float* __restrict dst = depth_m->data() + static_cast<size_t>(height_px_ - 1 - r) * w;
+    for (size_t u = 0; u < w; ++u) {
+      const float dv = src[u];
+      const float z = n / ((1.0f - dv) + dv * nf);
+      dst[u] = dv < 1.0f ? z : 0.0f;
+    }
   }
   if (rgb) {
     rgb->resize(w * height_px_ * 3);

@@ -1,4 +1,6 @@
 // The offscreen renderer: metric depth, intrinsics, no-hit pixels, teardown, GL errors.
+#include <algorithm>
+#include <cmath>
 #include "legi/sensor/depth_renderer.h"
 
 #include <GL/gl.h>
@@ -136,6 +138,23 @@ TEST(Render, RgbReadback) {
   size_t c = (static_cast<size_t>(kH / 2) * kW + kW / 2) * 3;
   EXPECT_GT(rgb[c], 60);
   EXPECT_GT(rgb[c], 2 * rgb[c + 1]);
+}
+
+// a depth-only render (segmentation shading, no decor) sees the same depth as a colour render
+TEST(Render, DepthOnlyMatchesTheColourRender) {
+  test::World w(test::DownWorld(1.0, "<geom type=\"box\" pos=\"0.1 0 0.25\" size=\"0.1 0.1 0.05\"/>"
+                                     "<geom type=\"sphere\" pos=\"-0.15 0.1 0.1\" size=\"0.08\"/>"));
+  DepthRenderer r(w.model.get(), w.camera, kW, kH);
+  std::vector<float> depth_only, with_rgb;
+  std::vector<uint8_t> rgb;
+  r.Render(w.model.get(), w.data.get(), &depth_only);
+  r.Render(w.model.get(), w.data.get(), &with_rgb, &rgb);
+  ASSERT_EQ(depth_only.size(), with_rgb.size());
+  double worst = 0;
+  for (size_t i = 0; i < depth_only.size(); ++i) {
+    worst = std::max(worst, static_cast<double>(std::abs(depth_only[i] - with_rgb[i])));
+  }
+  EXPECT_LT(worst, 1e-6);
 }
 
 TEST(Render, CreateAndDestroyManyTimes) {
