@@ -14,7 +14,8 @@ function(legi_add_test name)
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir scenario kinematics sim control experiment batch cli trajectory perception sensor legipulation)
+foreach(dir scenario kinematics sim control experiment batch cli trajectory perception sensor legipulation
+               media)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
