@@ -85,6 +85,19 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
                                            const JointArray& efforts) {
   ControlOutput out;
   const double dt = last_t_ >= 0 ? t - last_t_ : 0;
+  // the manipulating legs' trim: what the encoders read short of last cycle's goal (which is
+  // where the joints should be now), integrated while the legs follow their trajectories
+  if ((phase_ == Phase::kMotion || phase_ == Phase::kReturn) && dt > 0 &&
+      params_.trim_time_constant_s > 0) {
+    for (int leg : legs_) {
+      for (int j = 0; j < 5; ++j) {
+        const int k = leg * 5 + j;
+        trim_[k] = std::clamp(trim_[k] + dt / params_.trim_time_constant_s *
+                                             (last_goals_[k] - positions[k]),
+                              -params_.trim_max_rad, params_.trim_max_rad);
+      }
+    }
+  }
   // overload: abandon the motion at once, before a servo reaches its shutdown
   bool aborted = false;
   if (phase_ == Phase::kMotion && !overload_) {
@@ -96,6 +109,7 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
         for (int j = 0; j < 5; ++j) {
           last_goals_[leg * 5 + j] = positions[leg * 5 + j];
           ff_velocity_[leg * 5 + j] = 0;
+          trim_[leg * 5 + j] = 0;
         }
       }
       StartReturn(t, positions);
@@ -186,7 +200,16 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
     ff_velocity_[k] += alpha * (v - ff_velocity_[k]);
     out.goal_velocity[k] = ff_velocity_[k];
   }
-  last_goals_ = out.goals;
+  last_goals_ = out.goals;  // the IK's goals: the next cycle's seed, untrimmed
+  // the trim fades out over the torso's unshift (the leg is back on the ground)
+  if (phase_ == Phase::kUnshift || phase_ == Phase::kDone) {
+    const double fade = phase_ == Phase::kDone ? 0.0 : 1.0 - SmoothStep(now / params_.unshift_s);
+    for (int leg : legs_) {
+      for (int j = 0; j < 5; ++j) out.goals[leg * 5 + j] += fade * trim_[leg * 5 + j];
+    }
+  } else {
+    for (int k = 0; k < 30; ++k) out.goals[k] += trim_[k];
+  }
   last_t_ = t;
   out.phase = phase_;
   return out;

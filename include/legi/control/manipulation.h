@@ -28,6 +28,13 @@ struct ManipulationParams {
   // trajectory's clock then slows so that no goal moves faster than this.
   double max_joint_speed_radps = 1.2;
   double feedforward_time_constant_s = 0.03;  // second: low pass on the fed-forward velocity
+  // The servos' position loop is proportional only: a load (the lifted leg's own weight, up to
+  // about 2000 on the effort scale) holds each joint short of its goal by torque / gain (several
+  // centimetres at the tip). The manipulating legs' goals are trimmed by the integral of what the
+  // encoders measure short of the previous cycle's goal (an outer integral loop on the
+  // encoders), with this time constant, and by at most trim_max_rad per joint.
+  double trim_time_constant_s = 0.15;  // second; 0 turns the trim off
+  double trim_max_rad = 0.06;          // radian
 };
 
 enum class Phase { kShift, kMotion, kReturn, kUnshift, kDone };
@@ -82,6 +89,7 @@ class ManipulationController {
   double last_t_ = -1;
   double clock_ = 0;  // second: the trajectories' own time within the current phase
   JointArray ff_velocity_{};  // radian per second: low-passed goal velocity (feedforward)
+  JointArray trim_{};         // radian: integral trim of the manipulating legs' goals
   double max_ik_error_m_ = 0;
 };
 
