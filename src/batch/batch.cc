@@ -91,12 +91,13 @@ json Summarise(const std::vector<scenario::Scenario>& scenarios, const std::vect
   out["environment"] = Environment();
   out["scenarios"] = json::array();
   for (const auto& s : scenarios) {
-    int n = 0, k = 0;
+    int n = 0, k = 0, first = 0;
     std::map<std::string, int> outcomes;
     for (const auto& r : records) {
       if (r.value("scenario", "") != s.name) continue;
       ++n;
       if (r.value("success", false)) ++k;
+      if (r.value("first_attempt_success", false)) ++first;
       outcomes[r.value("outcome", "error")]++;
     }
     auto [lo, hi] = Wilson95(k, n);
@@ -106,7 +107,10 @@ json Summarise(const std::vector<scenario::Scenario>& scenarios, const std::vect
                                 {"wilson95", {lo, hi}},
                                 {"expected_outcome", s.expect.outcome},
                                 {"min_success_rate", s.expect.min_success_rate},
-                                {"outcomes", outcomes}});
+                                {"outcomes", outcomes},
+                                {"first_attempt_successes", first},
+                                {"first_attempt_success_rate",
+                                 n ? static_cast<double>(first) / n : 0.0}});
   }
   out["trials"] = records;
   return out;

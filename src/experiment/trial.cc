@@ -145,6 +145,9 @@ nlohmann::json TrialRecord::ToJson() const {
                      {"effort", overload_effort}};
   }
   j["leg_at_stance"] = leg_at_stance;
+  j["attempts"] = attempts;
+  j["first_attempt_outcome"] = first_attempt_outcome;
+  j["first_attempt_success"] = first_attempt_success;
   j["shutdown"] = shutdown;
   j["shutdown_joints"] = shutdown_joints;
   j["robot_fell"] = robot_fell;
@@ -251,61 +254,82 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   TorsoPose start = Torso(sim);
   const auto half = TorsoHalfSize(sim.model());
   r.corridor = {half[0], half[0] + kCorridorAhead, half[1] + kCorridorMargin};
-  bool obstacle_at_start = false;
-  int nearest = -1;
-  double nearest_x = 1e9;
-  for (size_t i = 0; i < world.objects.size(); ++i) {
-    r.object_start_m.push_back(ToBody(sim.ObjectPose(static_cast<int>(i)), start));
-    const auto& spec = world.objects[i].spec;
-    if (spec.Height() >= kStepOverHeight && InCorridor(spec, r.object_start_m.back(), r.corridor)) {
-      obstacle_at_start = true;
-      if (r.object_start_m.back()[0] < nearest_x) {
-        nearest_x = r.object_start_m.back()[0];
+  // the part of the corridor the front legs can work in (an obstacle beyond it is not one to
+  // manipulate: DESIGN.md no_obstacle)
+  Corridor reachable = r.corridor;
+  reachable.x_max_m = std::min(r.corridor.x_max_m, s.perception.workspace.x_max_m);
+  auto obstacles_in = [&](const Corridor& c, std::vector<std::array<double, 3>>* poses) {
+    int nearest = -1;
+    poses->clear();
+    for (size_t i = 0; i < world.objects.size(); ++i) {
+      poses->push_back(ToBody(sim.ObjectPose(static_cast<int>(i)), start));
+      const auto& spec = world.objects[i].spec;
+      if (spec.Height() >= kStepOverHeight && InCorridor(spec, poses->back(), c) &&
+          (nearest < 0 || poses->back()[0] < (*poses)[nearest][0])) {
         nearest = static_cast<int>(i);
       }
     }
-  }
+    return nearest;
+  };
+  const int nearest = obstacles_in(reachable, &r.object_start_m);
+  const bool obstacle_at_start = nearest >= 0;
   stand(o.perceive_s, true);
   r.perception_hz = perception_wall > 0 ? r.perception_frames / perception_wall : 0;
   r.detected = latest && latest->detected;
   if (latest && !latest->detected) r.perception_failure = latest->failed_stage + ": " + latest->failure;
 
-  // legipulation on what perception reported (ground truth stays with the scorer)
+  // does perception see an obstacle in the path? (the controller's own judgement, on its box)
+  auto perceived_in_path = [&](const perception::Detection& d) {
+    scenario::Object box;
+    box.shape = scenario::Shape::kBox;
+    box.size_m = {d.box.size_m.y(), d.box.size_m.x(), d.box.size_m.z()};
+    return InCorridor(box, {d.box.center_m.x(), d.box.center_m.y(), d.box.yaw_rad}, reachable);
+  };
+
+  // legipulation on what perception reported (ground truth stays with the scorer), again with
+  // a fresh look while the obstacle is still in the path, up to the scenario's attempts
   bool manipulated = false;
   double tip_sq = 0;
   int tip_n = 0;
-  if (r.detected) {
+  std::ofstream log;
+  for (int attempt = 0; attempt < s.attempts; ++attempt) {
+    if (attempt > 0) {
+      latest.reset();
+      stand(o.perceive_s, true);
+    }
+    if (!latest || !latest->detected || !perceived_in_path(*latest)) break;
     const perception::Detection& det = *latest;
     legipulation::ObstacleView view;
     view.key_points_m = det.key_points_m;
     view.center_m = det.box.center_m;
     view.ground_z_m = det.ground_found ? -det.ground.offset_m : 0.0;
     std::vector<int> legs = legipulation::ChooseLegs(s.leg, behaviour, view);
-    r.leg = legs.size() == 2 ? "both" : kinematics::LegNames()[legs[0]];
     control::ManipulationParams mp;
     mp.overload_threshold = s.overload_threshold;
     control::ManipulationController ctl(stance, behaviour, legs, view, mp);
-    const auto& kp = ctl.plans()[0].key_point_m;
-    r.has_key_point = true;
-    Eigen::Vector3d kp_body = kp + Eigen::Vector3d(ctl.shift().x(), ctl.shift().y(), 0);
-    r.key_point_m = {kp_body.x(), kp_body.y(), kp_body.z()};
-    if (nearest >= 0) {
-      double gz = -start.z;  // the floor in the body frame at start
-      auto truth = TrueKeyPoints(world.objects[nearest].spec, r.object_start_m[nearest], gz);
-      // the true counterpart of the key point the controller used (mirrored for a right leg)
-      legipulation::ObstacleView tv;
-      tv.key_points_m = truth;
-      Eigen::Vector3d t = legipulation::KeyPointFor(behaviour, legs[0], tv);
-      r.key_point_truth_m = {t.x(), t.y(), t.z()};
-      r.key_point_error_m = (t - kp_body).norm();
+    if (attempt == 0) {
+      r.leg = legs.size() == 2 ? "both" : kinematics::LegNames()[legs[0]];
+      const auto& kp = ctl.plans()[0].key_point_m;
+      r.has_key_point = true;
+      Eigen::Vector3d kp_body = kp + Eigen::Vector3d(ctl.shift().x(), ctl.shift().y(), 0);
+      r.key_point_m = {kp_body.x(), kp_body.y(), kp_body.z()};
+      if (nearest >= 0) {
+        double gz = -start.z;  // the floor in the body frame at start
+        auto truth = TrueKeyPoints(world.objects[nearest].spec, r.object_start_m[nearest], gz);
+        // the true counterpart of the key point the controller used (mirrored for a right leg)
+        legipulation::ObstacleView tv;
+        tv.key_points_m = truth;
+        Eigen::Vector3d t = legipulation::KeyPointFor(behaviour, legs[0], tv);
+        r.key_point_truth_m = {t.x(), t.y(), t.z()};
+        r.key_point_error_m = (t - kp_body).norm();
+      }
     }
 
     // the time series of the manipulation (PlotJuggler and pandas read it as is)
-    std::ofstream log;
-    if (!o.log_dir.empty()) {
+    if (!o.log_dir.empty() && !log.is_open()) {
       std::filesystem::create_directories(o.log_dir);
       log.open(o.log_dir + "/timeseries.csv");
-      log << "sim_time,phase,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z";
+      log << "sim_time,attempt,phase,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z";
       for (int k = 0; k < 30; ++k) {
         log << ",effort_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
       }
@@ -317,6 +341,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
 
     // the 100 Hz loop, the servos in between
     manipulated = true;
+    ++r.attempts;
     const double t0 = sim.time();
     int steps = 0;
     const int max_steps = static_cast<int>(o.max_motion_s / sim.timestep());
@@ -351,7 +376,8 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
           }
         }
         if (log.is_open()) {
-          log << sim.time() << "," << control::PhaseName(out.phase) << "," << r.leg;
+          log << sim.time() << "," << attempt << "," << control::PhaseName(out.phase) << ","
+              << kinematics::LegNames()[legs[0]];
           for (int i = 0; i < 3; ++i) log << "," << desired0[i];
           for (int i = 0; i < 3; ++i) log << "," << actual0[i];
           for (int k = 0; k < 30; ++k) log << "," << eff[k];
@@ -361,10 +387,10 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       }
       step(false);
     }
-    r.ik_max_error_m = ctl.max_ik_error_m();
+    r.ik_max_error_m = std::max(r.ik_max_error_m, ctl.max_ik_error_m());
     if (ctl.overload()) {
       r.overload_triggered = true;
-      r.overload_time_s = ctl.overload()->time_s;
+      r.overload_time_s = t0 + ctl.overload()->time_s;
       int k = ctl.overload()->joint;
       r.overload_joint = std::string(kinematics::LegNames()[k / 5]) + "_" +
                          kinematics::JointNames()[k % 5] + "_joint";
@@ -372,12 +398,28 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
     }
     // back at stance: every manipulating tip within 2 cm of its stance tip
     auto q = sim.JointPositions();
+    r.leg_at_stance = true;
     for (int leg : legs) {
       kinematics::LegVector lq;
       for (int j = 0; j < 5; ++j) lq[j] = q[leg * 5 + j];
       double d = (kin.leg(leg).TipPose(lq).translation() - stance.stance_tips()[leg]).norm();
       if (d > 0.02) r.leg_at_stance = false;
     }
+    // the first attempt's outcome, scored as the final one would be
+    if (attempt == 0) {
+      std::vector<std::array<double, 3>> poses;
+      ScoreInput in;
+      in.any_shutdown = sim.servos().any_shutdown();
+      in.fell = Torso(sim).tilt_deg > kTiltFellDeg || Torso(sim).z < 0.5 * start.z;
+      in.overload_abort = r.overload_triggered && r.leg_at_stance;
+      in.obstacle_at_start = obstacle_at_start;
+      in.obstacle_at_end = obstacles_in(r.corridor, &poses) >= 0;
+      in.manipulated = true;
+      in.detected = true;
+      r.first_attempt_outcome = Score(in);
+    }
+    // an overload is final: the obstacle is too heavy for this leg (the paper's behaviour)
+    if (ctl.overload()) break;
   }
   r.has_tip_error = tip_n > 0;
   r.tip_rms_error_m = tip_n ? std::sqrt(tip_sq / tip_n) : 0;
@@ -385,14 +427,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   // stand, then score from the physics
   stand(o.observe_s, false);
   TorsoPose end = Torso(sim);
-  bool obstacle_at_end = false;
-  for (size_t i = 0; i < world.objects.size(); ++i) {
-    r.object_final_m.push_back(ToBody(sim.ObjectPose(static_cast<int>(i)), start));
-    const auto& spec = world.objects[i].spec;
-    if (spec.Height() >= kStepOverHeight && InCorridor(spec, r.object_final_m.back(), r.corridor)) {
-      obstacle_at_end = true;
-    }
-  }
+  const bool obstacle_at_end = obstacles_in(r.corridor, &r.object_final_m) >= 0;
   r.max_tilt_deg = max_tilt;
   r.robot_fell = max_tilt > kTiltFellDeg || end.z < 0.5 * start.z;
   r.torso_drift_m = std::hypot(end.x - start.x, end.y - start.y);
@@ -413,6 +448,8 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   in.detected = r.detected;
   r.outcome = Score(in);
   r.success = r.outcome == r.expected_outcome;
+  if (r.first_attempt_outcome.empty()) r.first_attempt_outcome = r.outcome;
+  r.first_attempt_success = r.first_attempt_outcome == r.expected_outcome;
   if (r.overload_triggered && !r.leg_at_stance) r.note = "overload, but the leg did not get back to stance";
   if (!r.detected && obstacle_at_start) r.note = "perception: " + r.perception_failure;
   r.warnings = sim.Warnings();

@@ -140,6 +140,8 @@ Scenario LoadScenario(const std::string& path) {
   s.behaviour = r.Get<std::string>("behaviour", "a string", "push_aside");
   s.leg = OneOf(r, "leg", r.Get<std::string>("leg", "a string", "auto"),
                 std::vector<std::string>{"auto", "AL", "AR", "both"});
+  s.attempts = r.Get<int>("attempts", "an integer", s.attempts);
+  if (s.attempts < 1 || s.attempts > 10) r.Fail("attempts", "must be within [1, 10]");
   if (r.Has("overload_threshold")) {
     // one number for every joint, or a mapping joint -> number
     YAML::Node n = r.Node("overload_threshold");

@@ -54,6 +54,9 @@ struct TrialRecord {
   std::string overload_joint;
   double overload_effort = 0;
   bool leg_at_stance = true;  // the manipulating legs ended at their stance tips
+  int attempts = 0;           // manipulations run (a retry follows when the obstacle stays)
+  std::string first_attempt_outcome;
+  bool first_attempt_success = false;
   std::string gl_renderer;
   std::string note; // why the outcome is what it is, for a human
   Corridor corridor;

@@ -59,6 +59,9 @@ struct Scenario {
   Randomize randomize;
   std::string behaviour = "push_aside";  // a name in models/behaviours.yaml
   std::string leg = "auto";
+  // manipulations at most: after each, a fresh look; while the obstacle is still in the path
+  // the behaviour runs again from the new key point (beyond the paper, which made one)
+  int attempts = 2;
   // effort threshold of the overload monitor per joint of a leg (coxa, coxat, femur, tibia,
   // tarsus); the paper's 3200 unless the scenario says otherwise
   std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};
