@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -139,13 +140,18 @@ std::string FfmpegWriter::Close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   int status = 0;
+  struct rusage usage {};
   pid_t w;
   do {
-    w = ::waitpid(pid_, &status, 0);
+    w = ::wait4(pid_, &status, 0, &usage);
   } while (w < 0 && errno == EINTR);
+  if (w >= 0) {
+    encoder_cpu_s_ = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+                     1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  }
   std::string why;
   if (w < 0) {
-    why = std::string("waitpid: ") + std::strerror(errno);
+    why = std::string("wait4: ") + std::strerror(errno);
   } else if (WIFSIGNALED(status)) {
     why = "killed by signal " + std::to_string(WTERMSIG(status));
   } else if (WEXITSTATUS(status) == 127) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 
 #include "legi/common/error.h"
 
@@ -29,6 +30,12 @@ constexpr double kKeyPointRadiusM = 0.012, kSelectedRadiusM = 0.018;
 double NowMs() {
   using namespace std::chrono;
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+double CpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
 }
 
 Eigen::Isometry3d Pose(const mjtNum* pos, const mjtNum* mat) {
@@ -107,11 +114,12 @@ TrialVideo::TrialVideo(const sim::Simulation& sim, const std::string& mp4_path,
   const sim::WorldSpec& world = sim.world();
   const Eigen::Vector2d robot(world.robot_x_m, world.robot_y_m);
   const Eigen::Vector2d ahead(std::cos(world.robot_yaw_rad), std::sin(world.robot_yaw_rad));
+  // nearer the robot than the object: the robot is the larger of the two
   const Eigen::Vector2d look =
       world.objects.empty()
           ? Eigen::Vector2d(robot + 0.3 * ahead)
-          : Eigen::Vector2d(0.5 * (robot + Eigen::Vector2d(world.objects[0].x_m,
-                                                           world.objects[0].y_m)));
+          : Eigen::Vector2d(robot + 0.4 * (Eigen::Vector2d(world.objects[0].x_m,
+                                                           world.objects[0].y_m) - robot));
   camera_.type = mjCAMERA_FREE;
   camera_.lookat[0] = look.x();
   camera_.lookat[1] = look.y();
@@ -169,7 +177,7 @@ bool TrialVideo::MaybeFrame(sim::Simulation& sim, const Overlay& overlay) {
 }
 
 void TrialVideo::Render(const mjModel* m, mjData* d, int torso_body, const Overlay& overlay) {
-  const double t_start = NowMs();
+  const double t_start = NowMs(), cpu_start = CpuMs();
   gl_.MakeCurrent();
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   mjv_updateScene(m, d, &option_, &perturb_, &camera_, mjCAT_ALL, &scene_);
@@ -190,6 +198,7 @@ void TrialVideo::Render(const mjModel* m, mjData* d, int torso_body, const Overl
   sensor::CheckGlErrors("rendering a video frame");
   ++stats_.frames_rendered;
   stats_.render_ms += NowMs() - t_start;
+  stats_.render_cpu_ms += CpuMs() - cpu_start;
 }
 
 void TrialVideo::AddOverlay(const mjData* d, int torso_body, const Overlay& overlay) {
@@ -276,7 +285,13 @@ void TrialVideo::AddOverlay(const mjData* d, int torso_body, const Overlay& over
 void TrialVideo::Finish() {
   if (!writer_) throw RunError("video: already finished");
   std::unique_ptr<FfmpegWriter> writer = std::move(writer_);
-  writer->Finish();
+  try {
+    writer->Finish();
+  } catch (const RunError&) {
+    stats_.encoder_cpu_s = writer->encoder_cpu_s();
+    throw;
+  }
+  stats_.encoder_cpu_s = writer->encoder_cpu_s();
 }
 
 std::vector<uint8_t> TrialVideo::LastFrameRgb() const {

@@ -45,7 +45,8 @@ Eigen::Isometry3d WorldFromBody(const sim::Simulation& sim) {
 }
 
 // what a trial would draw: the box where it truly is (slightly off, as a detection is), its
-// five key points on the face towards the robot, and an arc from a front tip to the centre one
+// five key points on the face towards the robot, and an arc from the front left tip (AL) to the
+// centre one
 Overlay BoxOverlay(const RobotWorld& rw) {
   const sim::Simulation& sim = *rw.sim;
   const Eigen::Isometry3d body_from_world = WorldFromBody(sim).inverse();
@@ -63,7 +64,7 @@ Overlay BoxOverlay(const RobotWorld& rw) {
                      front, front + Eigen::Vector3d(0, hy, 0), front + Eigen::Vector3d(0, -hy, 0)};
   ov.selected_key_point = 2;
   const mjData* d = sim.data();
-  const int tip = sim.robot().tip_site[0];
+  const int tip = sim.robot().tip_site[5];  // OpenSHC order: AR BR CR CL BL AL
   const Eigen::Vector3d start =
       body_from_world * Eigen::Vector3d(d->site_xpos[3 * tip], d->site_xpos[3 * tip + 1],
                                         d->site_xpos[3 * tip + 2]);
@@ -122,9 +123,11 @@ TEST(TrialVideo, Object2CarpetStandingForOneSecond) {
     EXPECT_FALSE(Exists(file));
     video.Finish();
     const auto& st = video.stats();
-    std::cout << "[ video ] " << w << "x" << h << " on " << video.gl_info().renderer << ": "
-              << st.render_ms / st.frames_rendered << " ms render + "
-              << st.write_ms / st.frames_written << " ms to ffmpeg per frame\n";
+    std::cout << "[ video ] " << w << "x" << h << " on " << video.gl_info().renderer
+              << ", per frame: render " << st.render_ms / st.frames_rendered << " ms wall, "
+              << st.render_cpu_ms / st.frames_rendered << " ms CPU; to ffmpeg "
+              << st.write_ms / st.frames_written << " ms wall; ffmpeg "
+              << 1e3 * st.encoder_cpu_s / st.frames_written << " ms CPU\n";
     RecordProperty("render_ms_per_frame", std::to_string(st.render_ms / st.frames_rendered));
 
     // the last frame as a PNG for a person to look at; the video's last frame matches it
@@ -170,6 +173,16 @@ TEST(TrialVideo, OverlayIsDrawn) {
   }
   EXPECT_GT(changed, 2000);  // of 307200 pixels
   sensor::WritePng(dir + "/overlay.png", 640, 480, 3, drawn);
+
+  // the torso's pose given explicitly draws the same
+  Overlay fixed = BoxOverlay(rw);
+  fixed.world_from_body = WorldFromBody(sim);
+  video.Render(sim.model(), sim.mutable_data(), sim.robot().root_body, fixed);
+  EXPECT_LT(MeanAbsDiff(video.LastFrameRgb(), drawn), 0.05);
+  // a body frame 0.2 m to the left moves the drawing
+  fixed.world_from_body->translate(Eigen::Vector3d(0, 0.2, 0));
+  video.Render(sim.model(), sim.mutable_data(), sim.robot().root_body, fixed);
+  EXPECT_GT(MeanAbsDiff(video.LastFrameRgb(), drawn), 1.0);
 }
 
 // the depth camera and the video, each with its own GL context, rendering in turns

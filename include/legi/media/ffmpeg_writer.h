@@ -41,6 +41,8 @@ class FfmpegWriter {
   int64_t frames() const { return frames_; }
   const std::string& path() const { return path_; }
   bool failed() const { return failed_; }
+  // CPU time ffmpeg used (user + system, seconds), known after Finish
+  double encoder_cpu_s() const { return encoder_cpu_s_; }
 
  private:
   // waits for ffmpeg; "" on success, else why not
@@ -54,6 +56,7 @@ class FfmpegWriter {
   int64_t frames_ = 0;
   bool failed_ = false;
   bool finished_ = false;
+  double encoder_cpu_s_ = 0;
 };
 
 }  // namespace legi::media

@@ -5,6 +5,12 @@
 // Frames come from simulation time: one is due at t0 + k / fps (t0: the first MaybeFrame call),
 // so the video plays in real time whatever the physics or control rate. A GL context belongs to
 // one thread: create, use and destroy a TrialVideo on one thread.
+//
+// Use in a trial:
+//   media::TrialVideo video(sim, "run.mp4");            // after the world is built
+//   media::Overlay overlay;                              // filled in as perception and planning go
+//   for (...) { sim.Step(); video.MaybeFrame(sim, overlay); }
+//   video.Finish();                                      // throws legi::RunError if ffmpeg failed
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -42,9 +48,9 @@ struct VideoOptions {
   int width_px = 1280, height_px = 720;  // even (yuv420p)
   double fps = 30;
   // a free camera with the model's field of view (45 deg by default), fixed for the run: it
-  // looks at the point between the torso and the first object (0.3 m ahead of the torso without
-  // objects), from this far, this much above (negative elevation: from above), from this
-  // direction in the robot's frame (0: from the front, 90: from the left)
+  // looks at the point 40% of the way from the torso to the first object (0.3 m ahead of the
+  // torso without objects), from this far, this much above (negative elevation: from above),
+  // from this direction in the robot's frame (0: from the front, 90: from the left)
   double distance_m = 1.2;
   double elevation_deg = -35;
   double view_azimuth_deg = 70;
@@ -58,8 +64,10 @@ struct VideoOptions {
 struct VideoStats {
   int64_t frames_rendered = 0;  // renders (a late call renders once for several due frames)
   int64_t frames_written = 0;   // frames in the video
-  double render_ms = 0;         // total: scene update, GL render, read back
-  double write_ms = 0;          // total: handing frames to ffmpeg (blocks when it lags)
+  double render_ms = 0;         // wall time in total: scene update, GL render, read back
+  double render_cpu_ms = 0;     // the process's CPU time in those (llvmpipe's threads too)
+  double write_ms = 0;          // wall time in total: frames to ffmpeg (blocks when it lags)
+  double encoder_cpu_s = 0;     // ffmpeg's CPU time, after Finish
 };
 
 class TrialVideo {
