@@ -314,13 +314,11 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
     Attempt y{b.q, b.position_error_m, b.direction_error_rad, 0};
     return Better(x, y, d != nullptr, options);
   };
-  // from the seed, then from the analytic guess, then from restart seeds until one converges
+  // from the seed, then from restart seeds until one converges. (internal::AnalyticIkSeed as a
+  // try before the restarts cut the workspace bench from ~127 to ~93 us, but changed the
+  // closest points the manipulation planner gets for unreachable targets: left out until that
+  // is understood; ik_bench reports how often it would spare the restarts.)
   IkResult best = attempt(seed);
-  LegVector guess;
-  if (!best.converged && internal::AnalyticIkSeed(chain, target_position, d, &guess)) {
-    IkResult a = attempt(guess);
-    if (better(a, best)) best = a;
-  }
   for (size_t k = 0; k < RestartFractions().size() && !best.converged; ++k) {
     LegVector from = lo + range.cwiseProduct(RestartFractions()[k]);
     IkResult a = attempt(from);
