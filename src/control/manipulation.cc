@@ -20,7 +20,8 @@ ManipulationController::ManipulationController(const StanceController& stance,
                                                const std::vector<int>& legs,
                                                const legipulation::ObstacleView& obstacle,
                                                const ManipulationParams& params)
-    : stance_(stance), params_(params), legs_(legs), monitor_(params.overload_threshold) {
+    : stance_(stance), behaviour_(behaviour), params_(params), legs_(legs),
+      monitor_(params.overload_threshold) {
   // torso shift that keeps the remaining legs' support (one lifted leg, or the centroid of
   // what is left when both front legs work)
   if (legs_.size() == 1) {
@@ -36,12 +37,20 @@ ManipulationController::ManipulationController(const StanceController& stance,
     shift_ = c / std::max(n, 1);
   }
   // plans in the body frame after the shift: the obstacle and the tips move by -shift
-  legipulation::ObstacleView o = obstacle;
+  obstacle_ = obstacle;
   Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
-  for (auto& k : o.key_points_m) k -= s3;
-  o.center_m -= s3;
-  for (int leg : legs_) {
-    Eigen::Vector3d start = stance_.stance_tips()[leg] - s3;
+  for (auto& k : obstacle_.key_points_m) k -= s3;
+  obstacle_.center_m -= s3;
+  std::vector<Eigen::Vector3d> starts;
+  for (int leg : legs_) starts.push_back(stance_.stance_tips()[leg] - s3);
+  BuildPlans(starts);
+  last_goals_ = stance_.stance_q();
+}
+
+void ManipulationController::BuildPlans(const std::vector<Eigen::Vector3d>& starts) {
+  plans_.clear();
+  for (size_t i = 0; i < legs_.size(); ++i) {
+    const int leg = legs_[i];
     // the closest point the leg reaches, tip down when it can, within the margins the
     // tracking IK keeps from the joint limits
     const kinematics::LegChain& chain = stance_.kinematics().leg(leg);
@@ -55,9 +64,9 @@ ManipulationController::ManipulationController(const StanceController& stance,
       kinematics::LegVector q = r.q.cwiseMax(chain.Lower() + margin).cwiseMin(chain.Upper() - margin);
       return r.position_error_m > 1e-3 ? Eigen::Vector3d(chain.TipPose(q).translation()) : p;
     };
-    plans_.push_back(legipulation::BuildLegPlan(behaviour, leg, o, start, params_.limits, reach));
+    plans_.push_back(
+        legipulation::BuildLegPlan(behaviour_, leg, obstacle_, starts[i], params_.limits, reach));
   }
-  last_goals_ = stance_.stance_q();
 }
 
 JointArray ManipulationController::Solve(const Eigen::Vector2d& shift,
@@ -130,6 +139,15 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
   const double tau = t - phase_start_;
   if (phase_ == Phase::kShift && tau >= params_.shift_s) {
     enter(Phase::kMotion);
+    // the sequence starts from the tip's current pose (the paper's initial control point), as
+    // the encoders put it: a loaded stance leg sits a few millimetres off its goal
+    std::vector<Eigen::Vector3d> starts;
+    for (int leg : legs_) {
+      kinematics::LegVector q;
+      for (int j = 0; j < 5; ++j) q[j] = positions[leg * 5 + j];
+      starts.push_back(stance_.kinematics().leg(leg).TipPose(q).translation());
+    }
+    BuildPlans(starts);
   } else if (phase_ == Phase::kMotion &&
              clock_ >= longest(plans_, [](const auto& p) { return p.trajectory.duration(); })) {
     StartReturn(t, positions);

@@ -56,7 +56,7 @@ JointArray StanceController::Goals(const Eigen::Vector2d& shift,
     Eigen::Vector3d target = tips[l];
     target.head<2>() -= shift;
     kinematics::IkResult r = kinematics::TrackIk(kin_.leg(l), target, &down, q);
-    if (r.position_error_m > 0.005) {
+    if (r.position_error_m > 0.001) {
       // stuck in a local minimum (the tracking solver is local): the global solver, kept only
       // when its answer is near the current one, so the goals never jump to another branch
       kinematics::IkResult g = kinematics::SolveIk(kin_.leg(l), target, &down, q);

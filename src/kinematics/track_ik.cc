@@ -1,5 +1,6 @@
 // Prioritised damped least squares IK for trajectory tracking (see leg_chain.h).
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "legi/kinematics/leg_chain.h"
@@ -23,12 +24,20 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
                  const Eigen::Vector3d* target_direction, const LegVector& previous,
                  int iterations, double damping) {
   Eigen::Vector3d dir = target_direction ? target_direction->normalized() : Eigen::Vector3d::Zero();
-  // keep a margin from the limits: a leg stretched onto its tibia limit is singular along
-  // itself, and damped least squares could not bend it back
-  const double margin = 0.05;  // radian
-  const LegVector lo = chain.Lower().array() + margin, hi = chain.Upper().array() - margin;
-  auto clamp = [&](const LegVector& v) { return LegVector(v.cwiseMax(lo).cwiseMin(hi)); };
-  LegVector q = clamp(previous);
+  // keep a margin from the limits: a leg stretched onto its tibia limit (straight) is singular
+  // along itself, and damped least squares could not bend it back; elsewhere a small one. A
+  // joint already inside a margin may stay there but is never pushed further in.
+  LegVector margin = LegVector::Constant(0.01);  // radian
+  margin[3] = 0.05;                              // tibia
+  const LegVector lo = chain.Lower() + margin, hi = chain.Upper() - margin;
+  LegVector q = chain.Clamp(previous);
+  auto clamp = [&](const LegVector& from, const LegVector& to) {
+    LegVector out = to;
+    for (int i = 0; i < kLegJoints; ++i) {
+      out[i] = std::clamp(to[i], std::min(lo[i], from[i]), std::max(hi[i], from[i]));
+    }
+    return chain.Clamp(out);
+  };
   IkResult r;
   for (int it = 0; it <= iterations; ++it) {
     // errors at q
@@ -81,7 +90,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
     for (int i = 0; i < kLegJoints; ++i) {
       if (locked[i]) dq[i] = 0;
     }
-    q = clamp(q + dq);
+    q = clamp(q, q + dq);
   }
   r.converged = r.position_error_m < 1e-4 && (!target_direction || r.direction_error_rad < 1e-3);
   return r;

@@ -20,7 +20,9 @@ namespace legi::control {
 struct ManipulationParams {
   double shift_s = 1.0;    // second: torso shift before the legs move
   double unshift_s = 1.0;  // second: torso back to the middle at the end
-  trajectory::MotionLimits limits;             // tip speed and acceleration
+  // tip speed and acceleration: 0.15 m/s, the middle of the sweep speeds that worked on the
+  // prototype (ROBOT.md: 0.12-0.18 m/s)
+  trajectory::MotionLimits limits{0.15, 1.0, 1.5, 6.0};
   std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
   double return_lift_m = 0.06;                 // metre: how far a returning tip rises first
   // radian per second: the fastest a goal may move. Near awkward configurations a bounded
@@ -72,10 +74,13 @@ class ManipulationController {
 
  private:
   void StartReturn(double t, const JointArray& positions);
+  void BuildPlans(const std::vector<Eigen::Vector3d>& starts);
   JointArray Solve(const Eigen::Vector2d& shift, const std::array<Eigen::Vector3d, 6>& tips_stance_frame,
                    double* err);
 
   const StanceController& stance_;
+  scenario::BehaviourSpec behaviour_;
+  legipulation::ObstacleView obstacle_;  // at the shifted torso
   ManipulationParams params_;
   std::vector<int> legs_;
   legipulation::OverloadMonitor monitor_;
