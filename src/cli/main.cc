@@ -26,21 +26,16 @@ std::string SelfPath() {
   return ec ? std::string("legipulate") : p.string();
 }
 
-[[noreturn]] void NotYet(const std::string& what) {
-  std::fprintf(stderr, "legipulate: %s is not available yet (it comes with the video issue)\n",
-               what.c_str());
-  std::exit(kExitFailed);
-}
 
 int Run(const std::string& file, int trial, bool seed_given, long long seed, const std::string& out,
         const std::string& video, const std::string& log) {
-  if (!video.empty()) NotYet("--video");
   legi::scenario::Scenario s = legi::scenario::LoadScenario(file);
   legi::experiment::TrialOptions o;
   o.trial = trial;
   o.seed_given = seed_given;
   o.seed = static_cast<uint64_t>(seed);
   o.log_dir = log;
+  o.video = video;
   legi::experiment::TrialRecord r = legi::experiment::RunTrial(s, o);
   nlohmann::json j = r.ToJson();
   if (!out.empty()) legi::batch::WriteFileAtomic(out + "/result.json", j.dump(2) + "\n");

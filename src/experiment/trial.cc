@@ -8,6 +8,7 @@
 #include "legi/control/stance.h"
 #include "legi/control/manipulation.h"
 #include "legi/kinematics/leg_chain.h"
+#include "legi/media/trial_video.h"
 #include "legi/perception/obstacle_detector.h"
 #include "legi/sensor/depth_camera.h"
 
@@ -221,6 +222,14 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
 
   const int bus_steps = std::max(1, static_cast<int>(std::lround(servo.bus_period_s /
                                                                  sim.timestep())));
+  // the video, when asked for: frames only at its own rate, what the controller knows drawn in
+  std::unique_ptr<media::TrialVideo> video;
+  media::Overlay overlay;
+  if (!o.video.empty()) {
+    std::filesystem::path parent = std::filesystem::path(o.video).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    video = std::make_unique<media::TrialVideo>(sim, o.video);
+  }
   double max_tilt = 0;
   double perception_wall = 0;
   std::optional<perception::Detection> latest;
@@ -235,6 +244,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       perception_wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     sim.Step();
+    if (video) video->MaybeFrame(sim, overlay);
     if (sim.Diverged()) throw RunError("simulation diverged at t=" + std::to_string(sim.time()));
     std::string w = sim.Warnings();
     if (!w.empty()) throw RunError("MuJoCo warning at t=" + std::to_string(sim.time()) + ": " + w);
@@ -299,6 +309,19 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
     }
     if (!latest || !latest->detected || !perceived_in_path(*latest)) break;
     const perception::Detection& det = *latest;
+    // drawn where perception saw it, in the torso frame of that moment
+    overlay.has_box = true;
+    overlay.box_center_m = det.box.center_m;
+    overlay.box_size_m = det.box.size_m;
+    overlay.box_yaw_rad = det.box.yaw_rad;
+    overlay.key_points_m.assign(det.key_points_m.begin(), det.key_points_m.end());
+    {
+      TorsoPose now = Torso(sim);
+      Eigen::Isometry3d w = Eigen::Isometry3d::Identity();
+      w.translation() = Eigen::Vector3d(now.x, now.y, now.z);
+      w.linear() = Eigen::AngleAxisd(now.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      overlay.world_from_body = w;
+    }
     legipulation::ObstacleView view;
     view.key_points_m = det.key_points_m;
     view.center_m = det.box.center_m;
@@ -307,6 +330,14 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
     control::ManipulationParams mp;
     mp.overload_threshold = s.overload_threshold;
     control::ManipulationController ctl(stance, behaviour, legs, view, mp);
+    overlay.selected_key_point = behaviour.key_point - 1;
+    overlay.planned_path_m.clear();
+    for (const auto& plan : ctl.plans()) {
+      const Eigen::Vector3d s3(ctl.shift().x(), ctl.shift().y(), 0);
+      for (double t = 0; t <= plan.trajectory.duration(); t += 0.05) {
+        overlay.planned_path_m.push_back(plan.trajectory.Sample(t).position + s3);
+      }
+    }
     if (attempt == 0) {
       r.leg = legs.size() == 2 ? "both" : kinematics::LegNames()[legs[0]];
       const auto& kp = ctl.plans()[0].key_point_m;
@@ -357,6 +388,8 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
           eff[k] = sim.servos().reading(k);
         }
         control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);
+        overlay.caption = std::string("attempt ") + std::to_string(attempt + 1) + ": " +
+                          control::PhaseName(out.phase) + (ctl.overload() ? " (overload)" : "");
         for (int k = 0; k < 30; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
         // tracking: desired tip against the true tip, both in the current torso frame
         const mjtNum* tp = sim.data()->qpos + sim.robot().root_qpos;
@@ -452,6 +485,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   r.first_attempt_success = r.first_attempt_outcome == r.expected_outcome;
   if (r.overload_triggered && !r.leg_at_stance) r.note = "overload, but the leg did not get back to stance";
   if (!r.detected && obstacle_at_start) r.note = "perception: " + r.perception_failure;
+  if (video) video->Finish();
   r.warnings = sim.Warnings();
   r.sim_time_s = sim.time();
   r.wall_time_s =

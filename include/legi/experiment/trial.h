@@ -23,6 +23,7 @@ struct TrialOptions {
   sim::ModelFiles files = sim::ModelFiles::Default();
   std::string behaviours = "";  // models/behaviours.yaml unless set
   std::string log_dir;          // when set: DIR/timeseries.csv, one row per control cycle
+  std::string video;            // when set: an H.264 MP4 of the trial (third-person view)
 };
 
 // The path corridor the obstacle must leave (DESIGN.md "Outcomes of a trial").
