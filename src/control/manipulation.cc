@@ -161,8 +161,10 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
   // the goals for the legs' clock at `c` (and the torso shift of this cycle)
   const double now = t - phase_start_;
   Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
+  std::string segment;
   auto goals_at = [&](double c, std::vector<std::pair<int, Eigen::Vector3d>>* desired,
                       double* err) {
+    segment.clear();
     std::array<Eigen::Vector3d, 6> tips = stance_.stance_tips();
     Eigen::Vector2d shift = shift_;
     desired->clear();
@@ -170,14 +172,18 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
       case Phase::kShift: shift = SmoothStep(now / params_.shift_s) * shift_; break;
       case Phase::kMotion:
         for (const auto& p : plans_) {
-          Eigen::Vector3d d = p.trajectory.Sample(c).position;
+          trajectory::TipSample ts = p.trajectory.Sample(c);
+          if (desired->empty()) segment = p.trajectory.segments()[ts.segment].name;
+          Eigen::Vector3d d = ts.position;
           desired->emplace_back(p.leg, d);
           tips[p.leg] = d + s3;
         }
         break;
       case Phase::kReturn:
         for (size_t i = 0; i < legs_.size(); ++i) {
-          Eigen::Vector3d d = returns_[i].Sample(c).position;
+          trajectory::TipSample ts = returns_[i].Sample(c);
+          if (desired->empty()) segment = returns_[i].segments()[ts.segment].name;
+          Eigen::Vector3d d = ts.position;
           desired->emplace_back(legs_[i], d);
           tips[legs_[i]] = d + s3;
         }
@@ -230,6 +236,7 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
   }
   last_t_ = t;
   out.phase = phase_;
+  out.segment = segment;
   return out;
 }
 

@@ -360,7 +360,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
     if (!o.log_dir.empty() && !log.is_open()) {
       std::filesystem::create_directories(o.log_dir);
       log.open(o.log_dir + "/timeseries.csv");
-      log << "sim_time,attempt,phase,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z";
+      log << "sim_time,attempt,phase,segment,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z";
       for (int k = 0; k < 30; ++k) {
         log << ",effort_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
       }
@@ -410,7 +410,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
         }
         if (log.is_open()) {
           log << sim.time() << "," << attempt << "," << control::PhaseName(out.phase) << ","
-              << kinematics::LegNames()[legs[0]];
+              << out.segment << "," << kinematics::LegNames()[legs[0]];
           for (int i = 0; i < 3; ++i) log << "," << desired0[i];
           for (int i = 0; i < 3; ++i) log << "," << actual0[i];
           for (int k = 0; k < 30; ++k) log << "," << eff[k];

@@ -50,6 +50,7 @@ struct ControlOutput {
   // desired tip of each manipulating leg, body frame (at the shifted torso), metre
   std::vector<std::pair<int, Eigen::Vector3d>> desired_tips;
   double ik_error_m = 0;        // worst IK position error this cycle (outside the workspace)
+  std::string segment;          // the first manipulating leg's trajectory segment, "" if none
 };
 
 class ManipulationController {
