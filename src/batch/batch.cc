@@ -371,10 +371,12 @@ int RunBatch(const BatchOptions& o) {
     if (!baseline.is_null()) {
       for (const auto& b : baseline["scenarios"]) {
         if (b.value("name", "") != sc["name"].get<std::string>() || !b.contains("wilson95")) continue;
+        // below the baseline: this batch's whole interval under the baseline's, so that a
+        // small CI batch fails on a real drop and not on one unlucky trial
         double lo = b["wilson95"][0].get<double>();
-        if (sc["success_rate"].get<double>() < lo) {
+        if (sc["wilson95"][1].get<double>() < lo) {
           why += std::string(why.empty() ? "" : "; ") + "below the baseline's interval (" +
-                 Num(lo) + ")";
+                 Num(sc["wilson95"][1]) + " < " + Num(lo) + ")";
         }
       }
     }

@@ -180,6 +180,37 @@ TEST(Cli, PerceiveOnAScenarioAndOnARecordedCloud) {
   EXPECT_EQ(Legipulate("perceive").code, 2);
 }
 
+TEST(Cli, BaselineRegressionIsAnIntervalBelowTheBaselines) {
+  std::string dir = TempDir("baseline");
+  fs::create_directories(dir);
+  // a scenario whose expectation cannot be met: nothing in front, "cleared" expected
+  std::string scen = dir + "/empty.yaml";
+  std::ofstream(scen) << "name: empty\nobjects: []\nexpect: {outcome: cleared, min_success_rate: 0}\n";
+  auto baseline = [&](double lo, const std::string& name) {
+    std::string path = dir + "/baseline_" + name + ".json";
+    std::ofstream(path) << json{{"version", 1},
+                                {"scenarios", {{{"name", "empty"}, {"wilson95", {lo, 1.0}}}}}}
+                               .dump();
+    return path;
+  };
+  // 0 of 2: Wilson interval [0, 0.66]; under a baseline from 0.8 it is a regression
+  Result high = Legipulate("batch " + scen + " --trials 2 --out " + dir + "/a --baseline " +
+                           baseline(0.8, "high"));
+  EXPECT_EQ(high.code, 1) << high.output;
+  json a = ReadJson(dir + "/a/results.json");
+  EXPECT_NE(a["scenarios"][0].value("failure", "").find("baseline"), std::string::npos);
+  // the same result against a baseline from 0.5 overlaps it: no regression (exit 0, since the
+  // scenario asks for a success rate of 0 only)
+  Result low = Legipulate("batch " + scen + " --trials 2 --out " + dir + "/b --baseline " +
+                          baseline(0.5, "low"));
+  EXPECT_EQ(low.code, 0) << low.output;
+  // a baseline that is not JSON: bad input
+  std::ofstream(dir + "/bad.json") << "not json";
+  EXPECT_EQ(Legipulate("batch " + scen + " --trials 1 --out " + dir + "/c --baseline " + dir +
+                       "/bad.json").code, 2);
+  EXPECT_FALSE(fs::exists(dir + "/c"));
+}
+
 TEST(Cli, JunitReportHasACasePerScenario) {
   std::string out = TempDir("junit");
   Legipulate("batch " + legi::test::Source("scenarios/paper/object2_marble.yaml") +

@@ -34,7 +34,8 @@ std::pair<double, double> Wilson95(int successes, int trials);
 std::pair<int, int> ParseShard(const std::string& text);
 
 // Runs the batch and writes DIR/results.json and DIR/trials.csv. Returns the exit code:
-// 0 when every scenario meets its expectation (and the baseline), 1 otherwise.
+// 0 when every scenario meets its expectation (and the baseline), 1 otherwise. A scenario is
+// below the baseline when this batch's Wilson interval lies wholly under the baseline's.
 // Throws legi::InputError for bad input, before anything is written.
 int RunBatch(const BatchOptions& options);
 
