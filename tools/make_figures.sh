@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# The paper's figures (8, 9, 12) and the success-rate table, from fresh runs.
+#
+#   tools/make_figures.sh            # 5 trials each of Objects 1-3 on carpet, 10 per paper scenario
+#   TRIALS=10 TABLE_TRIALS=20 JOBS=2 tools/make_figures.sh
+#
+# Builds legipulate in build-plots/ (Release) unless LEGIPULATE names a binary, runs
+#   legipulate run scenarios/paper/<scenario>.yaml --trial K --out D --log D
+# with D = results/figures/runs/<scenario>/<K> (result.json and timeseries.csv side by side),
+# runs `legipulate batch scenarios/paper --trials TABLE_TRIALS` into results/figures/batch/ for
+# the table, and calls tools/plot_results.py to write results/figures/*.png, success_table.md and
+# summary.md. The runs and the batch folder are not committed (results/figures/.gitignore).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+TRIALS=${TRIALS:-5}
+TABLE_TRIALS=${TABLE_TRIALS:-10}
+JOBS=${JOBS:-2}
+SCENARIOS=${SCENARIOS:-"object1_carpet object2_carpet object3_carpet"}
+OUT=results/figures
+PYTHON=${PYTHON:-/usr/bin/python3}
+
+if [[ -z "${LEGIPULATE:-}" ]]; then
+  cmake -S . -B build-plots -DCMAKE_BUILD_TYPE=Release > /dev/null
+  cmake --build build-plots -j"$JOBS" --target legipulate
+  LEGIPULATE=build-plots/legipulate
+fi
+
+mkdir -p "$OUT/runs"
+jobs_file=$(mktemp)
+trap 'rm -f "$jobs_file"' EXIT
+for s in $SCENARIOS; do
+  rm -rf "${OUT:?}/runs/$s"
+  for ((k = 0; k < TRIALS; ++k)); do
+    echo "$s $k" >> "$jobs_file"
+  done
+done
+echo "running $(wc -l < "$jobs_file") trials, $JOBS at a time"
+export LEGIPULATE OUT
+# shellcheck disable=SC2016
+xargs -P "$JOBS" -L 1 sh -c '
+  d="$OUT/runs/$0/$1"; mkdir -p "$d"
+  if "$LEGIPULATE" run "scenarios/paper/$0.yaml" --trial "$1" --out "$d" --log "$d" \
+       > "$d.log" 2>&1 || [ -s "$d/result.json" ]; then
+    echo "  $0 trial $1: $(sed -n "s/.*\"outcome\": *\"\([a-z_]*\)\".*/\1/p" "$d/result.json")"
+  else
+    echo "  $0 trial $1 FAILED, see $d.log" >&2; exit 255
+  fi' < "$jobs_file"
+
+rm -rf "$OUT/batch"
+"$LEGIPULATE" batch scenarios/paper --trials "$TABLE_TRIALS" --jobs "$JOBS" --out "$OUT/batch" ||
+  echo "batch exited $? (a scenario missed its expectation); plotting the table anyway" >&2
+
+"$PYTHON" tools/plot_results.py --runs "$OUT/runs" --results "$OUT/batch/results.json" --out "$OUT"

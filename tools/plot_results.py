@@ -1,0 +1,775 @@
+#!/usr/bin/env python3
+"""Plots of the paper's experiments from legipulate runs.
+
+From folders of runs (each run folder holds the timeseries.csv that
+`legipulate run --log DIR` writes, and ideally the result.json of
+`--out DIR`), this writes into --out:
+
+  fig8_coxa_effort.png      Figure 8: the manipulating leg's coxa and coxat
+                            (yaw) effort against time, Objects 2 and 3, with
+                            the +-3200 overload threshold and the +-3500
+                            protective shutdown.
+  fig9_obj1_efforts.png     Figure 9: mean and 1-sigma of the manipulating
+                            leg's five joint efforts over the Object 1 trials,
+                            time normalised per phase A-D.
+  fig12_tip_error.png       Figure 12: mean desired-minus-actual tip position
+                            (x, y, z), Objects 1 and 2.
+  summary.md                the figures' numbers (peaks, tip errors).
+
+and from a batch's results.json (--results):
+
+  success_table.md / success_table.png   success rates with Wilson 95% intervals.
+
+Phases of Figure 9 and 12 (the paper's caption of Figure 9):
+  A  phase "shift"                 leg from stance to manipulation mode
+  B  segment "to_safe"             leg moves in front of the robot
+  C  segments "to_object", "sweep" leg meets the object and pushes it aside
+  D  segments "return_*"           leg returns to stance
+Only the first attempt of a trial is used there (a retry repeats B-D).
+
+Usage:
+  plot_results.py --runs results/figures/runs --results results/figures/batch/results.json \
+                  --out results/figures
+  plot_results.py --selftest
+
+Only numpy, matplotlib and the standard library are used.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+import tempfile
+
+try:
+    import numpy as np
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError as _e:  # the self test is skipped (CTest SKIP_RETURN_CODE 77), plots fail
+    print("plot_results: %s (Debian: apt-get install python3-matplotlib)" % _e, file=sys.stderr)
+    sys.exit(77 if "--selftest" in sys.argv else 2)
+
+LEGS = ["AR", "BR", "CR", "CL", "BL", "AL"]
+JOINTS = ["coxa", "coxat", "femur", "tibia", "tarsus"]
+JOINT_LABEL = {"coxa": "coxa", "coxat": "coxat (yaw)", "femur": "femur", "tibia": "tibia",
+               "tarsus": "tarsus"}
+THRESHOLD = 3200.0  # the paper's overload threshold
+SHUTDOWN = 3500.0  # the paper's protective shutdown of the Dynamixels
+PHASES = [("A", "shift"), ("B", "to safe pose"), ("C", "push aside"), ("D", "return")]
+GRID = 400  # samples per normalised phase (a phase has 100-1600 control cycles)
+PNG_META = {"Software": None}  # no matplotlib version in the PNG: reproducible files
+DPI = 100
+
+REQUIRED = (["sim_time", "attempt", "phase", "segment", "leg"] +
+            ["desired_" + a for a in "xyz"] + ["actual_" + a for a in "xyz"] +
+            ["effort_%s_%s" % (l, j) for l in LEGS for j in JOINTS])
+TEXT_COLUMNS = {"phase", "segment", "leg"}
+
+
+class PlotError(Exception):
+    """A problem with the input, named with its file."""
+
+
+# ------------------------------------------------------------------ reading
+
+
+class Run:
+    """One trial: its time series and (when found) its result.json."""
+
+    def __init__(self, folder, csv_path, cols, text, result):
+        self.folder = folder
+        self.csv_path = csv_path
+        self.cols = cols  # name -> float array
+        self.text = text  # phase/segment/leg -> list of str
+        self.result = result  # dict or None
+        self.scenario = (result or {}).get("scenario") or _scenario_from_path(folder)
+        self.trial = (result or {}).get("trial")
+        legs = [l for l in text["leg"] if l]
+        self.leg = legs[0] if legs else None
+        if self.leg not in LEGS:
+            raise PlotError("%s: leg column has %r, not one of %s" %
+                            (csv_path, self.leg, " ".join(LEGS)))
+        self.t0 = float(cols["sim_time"][0])
+        self.t = cols["sim_time"] - self.t0
+
+    def effort(self, joint):
+        return self.cols["effort_%s_%s" % (self.leg, joint)]
+
+    def name(self):
+        return "%s #%s" % (self.scenario, self.trial if self.trial is not None else "?")
+
+    def overload(self):
+        """(time since the first row, effort, joint) of the overload, or None."""
+        o = (self.result or {}).get("overload")
+        if not isinstance(o, dict) or o.get("time_s") is None:
+            return None
+        return float(o["time_s"]) - self.t0, float(o.get("effort", float("nan"))), o.get("joint")
+
+
+def _scenario_from_path(folder):
+    # runs/<scenario>/<k>: the parent's name when the folder is a trial number
+    base = os.path.basename(os.path.normpath(folder))
+    if base.isdigit():
+        return os.path.basename(os.path.dirname(os.path.normpath(folder)))
+    return base
+
+
+def read_timeseries(path):
+    try:
+        f = open(path, newline="")
+    except OSError as e:
+        raise PlotError("%s: cannot open (%s)" % (path, e.strerror))
+    with f:
+        reader = csv.reader(f)
+        try:
+            header = next(reader)
+        except StopIteration:
+            raise PlotError("%s: empty file (no header)" % path)
+        except csv.Error as e:
+            raise PlotError("%s: not CSV (%s)" % (path, e))
+        missing = [c for c in REQUIRED if c not in header]
+        if missing:
+            raise PlotError("%s: missing column(s) %s%s" %
+                            (path, ", ".join(missing[:6]), " ..." if len(missing) > 6 else ""))
+        index = {c: i for i, c in enumerate(header)}
+        keep = [c for c in header if c.startswith(("effort_", "q_"))] + REQUIRED
+        keep = list(dict.fromkeys(keep))
+        num = {c: [] for c in keep if c not in TEXT_COLUMNS}
+        text = {c: [] for c in TEXT_COLUMNS}
+        try:
+            for line, row in enumerate(reader, start=2):
+                if not row:
+                    continue
+                if len(row) != len(header):
+                    raise PlotError("%s:%d: %d fields, the header has %d" %
+                                    (path, line, len(row), len(header)))
+                for c in num:
+                    try:
+                        num[c].append(float(row[index[c]]))
+                    except ValueError:
+                        raise PlotError("%s:%d: column %s is %r, not a number" %
+                                        (path, line, c, row[index[c]]))
+                for c in text:
+                    text[c].append(row[index[c]])
+        except csv.Error as e:
+            raise PlotError("%s: not CSV (%s)" % (path, e))
+    if not text["phase"]:
+        raise PlotError("%s: no rows after the header" % path)
+    cols = {c: np.asarray(v, dtype=float) for c, v in num.items()}
+    if np.any(np.diff(cols["sim_time"]) < 0):
+        raise PlotError("%s: sim_time goes backwards" % path)
+    return cols, text
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except OSError as e:
+        raise PlotError("%s: cannot open (%s)" % (path, e.strerror))
+    except ValueError as e:
+        raise PlotError("%s: not JSON (%s)" % (path, e))
+
+
+def find_runs(paths):
+    """Every run folder at or under the given paths, read."""
+    runs = []
+    for p in paths:
+        if os.path.isfile(p):
+            files = [p]
+        elif os.path.isdir(p):
+            files = []
+            for root, dirs, names in os.walk(p):
+                dirs.sort()
+                if "timeseries.csv" in names:
+                    files.append(os.path.join(root, "timeseries.csv"))
+            if not files:
+                raise PlotError("%s: no timeseries.csv in it or below it "
+                                "(write them with `legipulate run ... --log DIR`)" % p)
+        else:
+            raise PlotError("%s: no such file or folder" % p)
+        for csv_path in files:
+            folder = os.path.dirname(csv_path) or "."
+            cols, text = read_timeseries(csv_path)
+            rj = os.path.join(folder, "result.json")
+            result = read_json(rj) if os.path.exists(rj) else None
+            if result is not None and not isinstance(result, dict):
+                raise PlotError("%s: not a JSON object" % rj)
+            runs.append(Run(folder, csv_path, cols, text, result))
+    runs.sort(key=lambda r: (r.scenario, r.trial if r.trial is not None else -1, r.folder))
+    return runs
+
+
+def by_scenario(runs, name, figure):
+    sel = [r for r in runs if r.scenario == name]
+    legs = sorted({r.leg for r in sel})
+    if len(legs) > 1:
+        warn("%s: scenario %s mixes manipulating legs %s; left and right efforts and y errors "
+             "have opposite signs" % (figure, name, "/".join(legs)))
+    return sel
+
+
+def warn(msg):
+    print("plot_results: warning: " + msg, file=sys.stderr)
+
+
+# ------------------------------------------------------------------ phases
+
+
+def phase_masks(run):
+    """Row masks of phases A-D, first attempt only."""
+    first = run.cols["attempt"] == run.cols["attempt"][0]
+    phase = np.asarray(run.text["phase"])
+    seg = np.asarray(run.text["segment"])
+    ret = np.char.startswith(seg.astype(str), "return")
+    return [first & (phase == "shift"),
+            first & (seg == "to_safe"),
+            first & ((seg == "to_object") | (seg == "sweep")),
+            first & ret]
+
+
+def normalised(run, values):
+    """values resampled onto GRID points per phase A-D (NaN where a phase is missing),
+    and each phase's duration."""
+    out = np.full(len(PHASES) * GRID, np.nan)
+    durations = [np.nan] * len(PHASES)
+    u = np.linspace(0, 1, GRID)
+    for i, m in enumerate(phase_masks(run)):
+        idx = np.flatnonzero(m)
+        if len(idx) < 2:
+            continue
+        t = run.t[idx]
+        # the phase spans one control period more than its rows
+        dt = np.median(np.diff(t)) if len(t) > 1 else 0.01
+        durations[i] = t[-1] - t[0] + dt
+        v = values[idx]
+        ok = np.isfinite(v)
+        if ok.sum() < 2:
+            continue
+        s = (t - t[0]) / (t[-1] - t[0])
+        out[i * GRID:(i + 1) * GRID] = np.interp(u, s[ok], v[ok], left=np.nan, right=np.nan)
+    return out, durations
+
+
+def phase_spans(run):
+    """(start, end) seconds of phases A-D of the first attempt (None where missing)."""
+    spans = []
+    for m in phase_masks(run):
+        idx = np.flatnonzero(m)
+        spans.append((run.t[idx[0]], run.t[idx[-1]] + 0.01) if len(idx) else None)
+    return spans
+
+
+def phase_axis():
+    return np.concatenate([i + np.linspace(0, 1, GRID) for i in range(len(PHASES))])
+
+
+def decorate_phases(ax, durations=None, labels=True, first=0):
+    """Phase boundaries and labels on a normalised axis showing phases first..D."""
+    for i in range(first + 1, len(PHASES)):
+        ax.axvline(i, color="0.4", lw=0.8, ls="--", zorder=1)
+    ax.set_xlim(first, len(PHASES))
+    if labels:
+        ticks, names = [], []
+        for i, (letter, what) in enumerate(PHASES):
+            if i < first:
+                continue
+            ticks.append(i + 0.5)
+            d = ""
+            if durations is not None and np.isfinite(durations[i]):
+                d = "\n%.1f s" % durations[i]
+            names.append("%s: %s%s" % (letter, what, d))
+        ax.set_xticks(ticks)
+        ax.set_xticklabels(names)
+    else:
+        ax.set_xticks([i + 0.5 for i in range(first, len(PHASES))])
+        ax.set_xticklabels([])
+
+
+def nan_stats(stack):
+    """mean, std over axis 0 ignoring NaN, without warnings for all-NaN columns."""
+    stack = np.asarray(stack, dtype=float)
+    n = np.sum(np.isfinite(stack), axis=0)
+    s = np.where(np.isfinite(stack), stack, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(n > 0, s.sum(axis=0) / np.maximum(n, 1), np.nan)
+        dev = np.where(np.isfinite(stack), stack - mean, 0.0)
+        std = np.where(n > 0, np.sqrt((dev ** 2).sum(axis=0) / np.maximum(n, 1)), np.nan)
+    return mean, std, n
+
+
+# ------------------------------------------------------------------ figures
+
+
+def save(fig, path):
+    fig.savefig(path, dpi=DPI, metadata=PNG_META)
+    plt.close(fig)
+    print("wrote " + path)
+
+
+def fig8(runs, obj2, obj3, path, summary):
+    groups = [(obj2, "Object 2", by_scenario(runs, obj2, "Figure 8")),
+              (obj3, "Object 3", by_scenario(runs, obj3, "Figure 8"))]
+    if not any(g[2] for g in groups):
+        raise PlotError("Figure 8: no runs of %s or %s among the --runs" % (obj2, obj3))
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7.2), sharex=True, sharey=True)
+    colors = plt.get_cmap("tab10")
+    tmax = max((r.t[-1] for g in groups for r in g[2]), default=1.0)
+    summary.append("## Figure 8: coxa and coxat effort, Objects 2 and 3\n")
+    summary.append("| scenario | trial | leg | outcome | peak abs coxa | peak abs coxat | "
+                   "overload (joint, effort, t) |")
+    summary.append("|---|---|---|---|---|---|---|")
+    for col, (name, label, sel) in enumerate(groups):
+        for row, joint in enumerate(["coxa", "coxat"]):
+            ax = axes[row, col]
+            ax.axhspan(-THRESHOLD, THRESHOLD, color="0.93", zorder=0)
+            for s in (-1, 1):
+                ax.axhline(s * THRESHOLD, color="red", ls="--", lw=1.2, zorder=2,
+                           label="overload threshold \u00b13200" if s > 0 else None)
+                ax.axhline(s * SHUTDOWN, color="black", ls=":", lw=1.2, zorder=2,
+                           label="protective shutdown \u00b13500" if s > 0 else None)
+            spans = [phase_spans(r) for r in sel]
+            for i, (letter, _) in enumerate(PHASES):
+                got = [sp[i] for sp in spans if sp[i] is not None]
+                if not got:
+                    continue
+                a0, a1 = np.median([g[0] for g in got]), np.median([g[1] for g in got])
+                if i % 2 == 0:
+                    ax.axvspan(a0, a1, color="#cfe3f5", alpha=0.5, lw=0, zorder=0.5)
+                ax.text((a0 + a1) / 2, 3750, letter, ha="center", va="center", fontsize=10,
+                        fontweight="bold", color="0.25", zorder=6)
+            peaks = []
+            for k, r in enumerate(sel):
+                e = r.effort(joint)
+                ax.plot(r.t, e, color=colors(k % 10), lw=0.9, alpha=0.85, zorder=3,
+                        label="trial %s" % r.trial if r.trial is not None else None)
+                peaks.append(np.nanmax(np.abs(e)))
+                o = r.overload()
+                if o is not None and o[2] == "%s_%s_joint" % (r.leg, joint):
+                    ax.plot([o[0]], [o[1]], marker="x", color="red", ms=9, mew=2, zorder=5)
+            if sel:
+                grid = np.arange(0, tmax, 0.01)
+                stack = [np.interp(grid, r.t, r.effort(joint), right=np.nan) for r in sel]
+                mean, _, n = nan_stats(stack)
+                mean[n < len(sel)] = np.nan  # the mean only where every trial still runs
+                ax.plot(grid, mean, color="black", lw=2.0, zorder=4,
+                        label="mean of %d trials" % len(sel))
+                over = sum(p > THRESHOLD for p in peaks)
+                ax.text(0.01, 0.03, "peak |effort|: %.0f-%.0f; %d of %d trials above 3200" %
+                        (min(peaks), max(peaks), over, len(sel)), transform=ax.transAxes,
+                        fontsize=8.5, bbox=dict(fc="white", ec="0.7", alpha=0.9), zorder=6)
+            else:
+                ax.text(0.5, 0.5, "no runs of %s" % name, transform=ax.transAxes, ha="center")
+            if row == 0:
+                ax.set_title("%s (%s, %d trials%s)" % (label, name, len(sel),
+                             ", leg " + "/".join(sorted({r.leg for r in sel})) if sel else ""))
+            if col == 0:
+                ax.set_ylabel("%s effort" % JOINT_LABEL[joint])
+            if row == 1:
+                ax.set_xlabel("time since manipulation start (s)")
+            ax.grid(True, lw=0.3)
+        for r in sel:
+            o = r.overload()
+            summary.append("| %s | %s | %s | %s | %.0f | %.0f | %s |" % (
+                name, r.trial, r.leg, (r.result or {}).get("outcome", "?"),
+                np.nanmax(np.abs(r.effort("coxa"))), np.nanmax(np.abs(r.effort("coxat"))),
+                "%s, %.0f, %.2f s" % (o[2], o[1], o[0]) if o else "none"))
+    axes[0, 0].set_ylim(-4000, 4000)
+    handles, labels = [], []
+    for ax in axes.flat:
+        for h, l in zip(*ax.get_legend_handles_labels()):
+            if l not in labels and not l.startswith("trial"):
+                handles.append(h)
+                labels.append(l)
+    if any(r.overload() for g in groups for r in g[2]):
+        handles.append(plt.Line2D([], [], marker="x", color="red", ls="", ms=8, mew=2))
+        labels.append("overload detected (abort)")
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9, frameon=False)
+    fig.suptitle("Manipulating leg's coxa and coxat (yaw) effort, Objects 2 and 3 (paper Figure 8)"
+                 "\nthin lines: trials; phases (median times) A shift, B to safe pose, "
+                 "C push aside, D return", fontsize=11)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    save(fig, path)
+    summary.append("")
+
+
+def fig9(runs, obj1, path, summary):
+    sel = by_scenario(runs, obj1, "Figure 9")
+    if not sel:
+        raise PlotError("Figure 9: no runs of %s among the --runs" % obj1)
+    x = phase_axis()
+    fig, axes = plt.subplots(len(JOINTS), 1, figsize=(10, 10.5), sharex=True)
+    durations = np.nanmean(np.array([normalised(r, r.t)[1] for r in sel], dtype=float), axis=0)
+    summary.append("## Figure 9: Object 1 joint efforts (mean, 1 sigma over %d trials)\n" %
+                   len(sel))
+    summary.append("| joint | peak abs mean | largest sigma | peak abs of any trial |")
+    summary.append("|---|---|---|---|")
+    for ax, joint in zip(axes, JOINTS):
+        stack = [normalised(r, r.effort(joint))[0] for r in sel]
+        mean, std, n = nan_stats(stack)
+        ax.fill_between(x, mean - std, mean + std, color="#9467bd", alpha=0.35, lw=0,
+                        label="\u00b11 standard deviation")
+        ax.plot(x, mean, color="#4b0f7a", lw=1.5, label="mean")
+        ax.set_ylabel("%s\neffort" % JOINT_LABEL[joint])
+        ax.grid(True, lw=0.3)
+        decorate_phases(ax, labels=False)
+        peak_any = max(np.nanmax(np.abs(r.effort(joint))) for r in sel)
+        summary.append("| %s | %.0f | %.0f | %.0f |" % (joint, np.nanmax(np.abs(mean)),
+                                                       np.nanmax(std), peak_any))
+    for i, (letter, _) in enumerate(PHASES):
+        axes[0].text(i + 0.5, 1.04, letter, transform=axes[0].get_xaxis_transform(),
+                     ha="center", fontsize=12, fontweight="bold")
+    decorate_phases(axes[-1], durations)
+    axes[-1].set_xlabel("time normalised per phase (labels: mean phase duration)")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="upper right", fontsize=8, ncol=2,
+               frameon=False)
+    fig.suptitle("Manipulating leg's joint efforts, Object 1 (%s, %d trials, leg %s; "
+                 "paper Figure 9)" % (obj1, len(sel), "/".join(sorted({r.leg for r in sel}))))
+    fig.tight_layout(rect=(0, 0, 1, 0.985))
+    save(fig, path)
+    summary.append("")
+
+
+def fig12(runs, objs, path, summary):
+    groups = [(name, label, by_scenario(runs, name, "Figure 12")) for name, label in objs]
+    if not any(g[2] for g in groups):
+        raise PlotError("Figure 12: no runs of %s among the --runs" %
+                        " or ".join(n for n, _ in objs))
+    first_phase = 1  # no desired tip in phase A (the body shifts, the leg stands)
+    x = phase_axis()
+    shown = x >= first_phase
+    fig, axes = plt.subplots(1, len(groups), figsize=(13, 5.2), sharey=True, squeeze=False)
+    axes = axes[0]
+    colors = {"x": "#1f77b4", "y": "#2ca02c", "z": "#d62728"}
+    summary.append("## Figure 12: desired minus actual tip position (first attempt, B-D)\n")
+    summary.append("| scenario | trial | attempts | max error norm (m) | mean error norm (m) | "
+                   "phase of the max | tip_rms_error_m (result.json, all attempts) |")
+    summary.append("|---|---|---|---|---|---|---|")
+    for ax, (name, label, sel) in zip(axes, groups):
+        ax.axhline(0, color="0.3", lw=0.6)
+        if not sel:
+            ax.text(0.5, 0.5, "no runs of %s" % name, transform=ax.transAxes, ha="center")
+            ax.set_title("%s (%s)" % (label, name))
+            decorate_phases(ax, first=first_phase)
+            continue
+        durations = np.nanmean(np.array([normalised(r, r.t)[1] for r in sel]), axis=0)
+        peaks = []
+        for a in "xyz":
+            stack = [normalised(r, r.cols["desired_" + a] - r.cols["actual_" + a])[0]
+                     for r in sel]
+            mean, std, n = nan_stats(stack)
+            ax.fill_between(x[shown], (mean - std)[shown], (mean + std)[shown], color=colors[a],
+                            alpha=0.15, lw=0)
+            ax.plot(x[shown], mean[shown], color=colors[a], lw=1.5,
+                    label="%s (mean, \u00b11\u03c3 shaded)" % a)
+            peaks.append(np.nanmax(np.abs(mean)) if np.any(np.isfinite(mean)) else np.nan)
+        worst, all_norms = None, []
+        for r in sel:
+            first = r.cols["attempt"] == r.cols["attempt"][0]
+            d = np.stack([r.cols["desired_" + a] - r.cols["actual_" + a] for a in "xyz"])
+            nrm = np.where(first, np.linalg.norm(d, axis=0), np.nan)
+            if not np.any(np.isfinite(nrm)):
+                continue
+            i = int(np.nanargmax(nrm))
+            where = next((PHASES[p][0] for p, m in enumerate(phase_masks(r)) if m[i]), "?")
+            ok = nrm[np.isfinite(nrm)]
+            all_norms.append(ok)
+            if worst is None or ok.max() > worst[1]:
+                worst = (r, ok.max(), where)
+            rms = (r.result or {}).get("tip_rms_error_m")
+            summary.append("| %s | %s | %s | %.4f | %.4f | %s | %s |" % (
+                name, r.trial, (r.result or {}).get("attempts", "?"), ok.max(), ok.mean(), where,
+                "%.4f" % rms if rms is not None else "n/a"))
+        pooled = np.concatenate(all_norms) if all_norms else np.array([np.nan])
+        ax.axhline(0.02, color="0.5", ls=":", lw=1)
+        ax.axhline(-0.02, color="0.5", ls=":", lw=1, label="\u00b10.02 m (paper: largest error)")
+        ax.set_title("%s (%s, %d trials, leg %s)" % (label, name, len(sel),
+                                                     "/".join(sorted({r.leg for r in sel}))))
+        ax.text(0.01, 0.03, "largest |mean|: x %.3f, y %.3f, z %.3f m\n"
+                "error norm over all cycles: mean %.4f m, median %.4f m\n"
+                "largest of any trial: %.3f m (trial %s, phase %s)" %
+                (peaks[0], peaks[1], peaks[2], np.mean(pooled), np.median(pooled),
+                 worst[1] if worst else np.nan, worst[0].trial if worst else "?",
+                 worst[2] if worst else "?"),
+                transform=ax.transAxes, fontsize=8.5,
+                bbox=dict(fc="white", ec="0.7", alpha=0.9))
+        decorate_phases(ax, durations, first=first_phase)
+        ax.set_xlabel("time normalised per phase (labels: mean phase duration)")
+        ax.grid(True, lw=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[0].set_ylabel("desired \u2212 actual tip position (m, body frame)")
+    fig.suptitle("Mean difference between desired and actual leg tip position, first attempt "
+                 "(paper Figure 12)")
+    fig.tight_layout()
+    save(fig, path)
+    summary.append("")
+
+
+def wilson95(k, n):
+    if n == 0:
+        return 0.0, 1.0
+    z = 1.959963984540054
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def success_table(results_path, md_path, png_path):
+    data = read_json(results_path)
+    scen = data.get("scenarios") if isinstance(data, dict) else None
+    if not isinstance(scen, list) or not scen:
+        raise PlotError("%s: no \"scenarios\" list (is it a `legipulate batch` results.json?)" %
+                        results_path)
+    rows = []
+    for i, s in enumerate(scen):
+        try:
+            n = int(s["trials"])
+            rate = float(s["success_rate"])
+            k = int(s.get("successes", round(rate * n)))
+            lo, hi = (float(v) for v in s["wilson95"])
+            name = str(s["name"])
+        except (KeyError, TypeError, ValueError) as e:
+            raise PlotError("%s: scenarios[%d] lacks or garbles %s" % (results_path, i, e))
+        first = s.get("first_attempt_success_rate")
+        outcomes = s.get("outcomes") or {}
+        rows.append(dict(name=name, n=n, k=k, rate=rate, lo=lo, hi=hi, first=first,
+                         expected=s.get("expected_outcome", ""),
+                         min_rate=s.get("min_success_rate"),
+                         outcomes=", ".join("%s %d" % (o, c) for o, c in sorted(outcomes.items()))))
+    env = data.get("environment") or {}
+    lines = ["# Success rates", "",
+             "From `%s`%s. Wilson 95%% score interval; a trial succeeds when its outcome is the "
+             "scenario's expected one." % (results_path,
+                                           " (legipulate %s)" % env["legipulate"]
+                                           if env.get("legipulate") else ""), "",
+             "| Scenario | Expected | Trials | Successes | Success rate | Wilson 95% | "
+             "First attempt | Outcomes |",
+             "|---|---|---:|---:|---:|---|---:|---|"]
+    for r in rows:
+        lines.append("| %s | %s | %d | %d | %.2f | [%.2f, %.2f] | %s | %s |" % (
+            r["name"], r["expected"], r["n"], r["k"], r["rate"], r["lo"], r["hi"],
+            "%.2f" % r["first"] if r["first"] is not None else "n/a", r["outcomes"]))
+    with open(md_path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("wrote " + md_path)
+
+    fig = plt.figure(figsize=(12, 1.4 + 0.55 * len(rows)))
+    gs = fig.add_gridspec(1, 2, width_ratios=[2.6, 1])
+    tab = fig.add_subplot(gs[0])
+    tab.axis("off")
+    cells = [[r["name"], r["expected"], "%d/%d" % (r["k"], r["n"]), "%.2f" % r["rate"],
+              "[%.2f, %.2f]" % (r["lo"], r["hi"]),
+              "%.2f" % r["first"] if r["first"] is not None else "n/a",
+              r["outcomes"].replace(", ", "\n")] for r in rows]
+    t = tab.table(cellText=cells, colLabels=["scenario", "expected", "successes", "rate",
+                                             "Wilson 95%", "1st attempt", "outcomes"],
+                  loc="center", cellLoc="center")
+    t.auto_set_font_size(False)
+    t.set_fontsize(9)
+    t.auto_set_column_width(list(range(7)))
+    t.scale(1, 1.9)
+    for (i, _), c in t.get_celld().items():
+        if i == 0:
+            c.set_facecolor("#dddddd")
+            c.set_text_props(fontweight="bold")
+    ax = fig.add_subplot(gs[1])
+    y = np.arange(len(rows))[::-1]
+    rate = np.array([r["rate"] for r in rows])
+    err = np.clip(np.array([[r["rate"] - r["lo"] for r in rows],
+                           [r["hi"] - r["rate"] for r in rows]]), 0, None)  # rounding
+    ax.errorbar(rate, y, xerr=err, fmt="o", color="#1f77b4", capsize=4)
+    for r, yy in zip(rows, y):
+        if r["min_rate"] is not None:
+            ax.plot([r["min_rate"]] * 2, [yy - 0.3, yy + 0.3], color="red", lw=1.2)
+    ax.set_yticks(y)
+    ax.set_yticklabels([r["name"] for r in rows], fontsize=9)
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_ylim(-0.7, len(rows) - 0.3)
+    ax.set_xlabel("success rate, Wilson 95%\n(red: the scenario's min_success_rate)")
+    ax.grid(True, axis="x", lw=0.3)
+    fig.suptitle("Success rates with Wilson 95%% intervals (%s)" % results_path, fontsize=11)
+    fig.tight_layout()
+    save(fig, png_path)
+
+
+# ------------------------------------------------------------------ CLI
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(
+        description="The paper's Figures 8, 9, 12 and a success-rate table from legipulate "
+                    "runs (see the module docstring).")
+    p.add_argument("--runs", nargs="+", metavar="DIR",
+                   help="run folders, or folders holding them (searched for timeseries.csv; "
+                        "result.json beside it names the scenario)")
+    p.add_argument("--results", metavar="FILE", help="a batch's results.json for the table")
+    p.add_argument("--out", metavar="DIR", default="results/figures",
+                   help="output folder (default %(default)s)")
+    p.add_argument("--object1", default="object1_carpet", metavar="SCENARIO",
+                   help="scenario of Object 1 (Figures 9, 12; default %(default)s)")
+    p.add_argument("--object2", default="object2_carpet", metavar="SCENARIO",
+                   help="scenario of Object 2 (Figures 8, 12; default %(default)s)")
+    p.add_argument("--object3", default="object3_carpet", metavar="SCENARIO",
+                   help="scenario of Object 3 (Figure 8; default %(default)s)")
+    p.add_argument("--selftest", action="store_true",
+                   help="plot synthetic runs in a temporary folder and check the PNGs")
+    a = p.parse_args(argv)
+    if a.selftest:
+        return selftest()
+    if not a.runs and not a.results:
+        p.error("give --runs DIR... and/or --results FILE")
+    try:
+        os.makedirs(a.out, exist_ok=True)
+        written = []
+        if a.runs:
+            runs = find_runs(a.runs)
+            print("read %d runs: %s" % (len(runs), ", ".join(
+                "%s x%d" % (s, sum(r.scenario == s for r in runs))
+                for s in sorted({r.scenario for r in runs}))))
+            summary = ["# Figure numbers", "",
+                       "Written by tools/plot_results.py from %s." % " ".join(a.runs), ""]
+            jobs = [("fig8_coxa_effort.png",
+                     lambda f: fig8(runs, a.object2, a.object3, f, summary)),
+                    ("fig9_obj1_efforts.png", lambda f: fig9(runs, a.object1, f, summary)),
+                    ("fig12_tip_error.png",
+                     lambda f: fig12(runs, [(a.object1, "(a) Object 1"),
+                                            (a.object2, "(b) Object 2")], f, summary))]
+            for fname, job in jobs:
+                job(os.path.join(a.out, fname))
+                written.append(fname)
+            with open(os.path.join(a.out, "summary.md"), "w") as f:
+                f.write("\n".join(summary) + "\n")
+            print("wrote " + os.path.join(a.out, "summary.md"))
+        if a.results:
+            success_table(a.results, os.path.join(a.out, "success_table.md"),
+                          os.path.join(a.out, "success_table.png"))
+    except PlotError as e:
+        print("plot_results: error: %s" % e, file=sys.stderr)
+        return 2
+    except OSError as e:
+        print("plot_results: error: %s: %s" % (e.filename or a.out, e.strerror), file=sys.stderr)
+        return 2
+    return 0
+
+
+# ------------------------------------------------------------------ self test
+
+
+def _synthetic_run(folder, scenario, trial, heavy, rng):
+    """A trial shaped like the simulator's: shift, to_safe, to_object, sweep, return_*."""
+    os.makedirs(folder, exist_ok=True)
+    plan = [("shift", "", 100), ("motion", "to_safe", 120), ("motion", "to_object", 80),
+            ("motion", "sweep", 150), ("return", "return_up", 40),
+            ("return", "return_over", 60), ("return", "return_down", 40),
+            ("unshift", "", 100)]
+    if heavy:  # overload in the sweep: cut it short
+        plan[3] = ("motion", "sweep", 60)
+    header = (["sim_time", "attempt", "phase", "segment", "leg"] +
+              ["desired_" + a for a in "xyz"] + ["actual_" + a for a in "xyz"] +
+              ["effort_%s_%s" % (l, j) for l in LEGS for j in JOINTS] +
+              ["q_%s_%s" % (l, j) for l in LEGS for j in JOINTS])
+    t, rows, over = 2.0 + 0.003 * trial, [], None
+    for phase, seg, n in plan:
+        for i in range(n):
+            s = i / n
+            des = [0.3 + 0.1 * s, 0.2, -0.1] if phase != "shift" else [float("nan")] * 3
+            act = [d + 0.005 * math.sin(7 * t) for d in des]
+            eff = list(rng.normal(0, 200, 30))
+            k = LEGS.index("AL") * 5
+            load = 3300 if heavy and seg == "sweep" else 1500
+            eff[k] = load * math.sin(math.pi * s) * (1 if seg != "sweep" else -1)
+            eff[k + 1] = -load * s if seg == "sweep" else 300.0
+            if heavy and seg == "sweep" and over is None and abs(eff[k + 1]) > THRESHOLD:
+                over = (t, eff[k + 1])
+            rows.append([repr(t), "0", phase, seg, "AL"] + ["%g" % v for v in des + act] +
+                        ["%g" % v for v in eff] + ["0"] * 30)
+            t += 0.01
+    with open(os.path.join(folder, "timeseries.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    result = {"scenario": scenario, "trial": trial, "outcome":
+              "overload_abort" if heavy else "cleared", "tip_rms_error_m": 0.004}
+    if over:
+        result["overload"] = {"joint": "AL_coxat_joint", "effort": over[1], "time_s": over[0]}
+    with open(os.path.join(folder, "result.json"), "w") as f:
+        json.dump(result, f)
+
+
+def selftest():
+    rng = np.random.default_rng(1)
+    failures = []
+    with tempfile.TemporaryDirectory(prefix="plot_results_") as tmp:
+        runs = os.path.join(tmp, "runs")
+        for scen in ("object1_carpet", "object2_carpet", "object3_carpet"):
+            for k in range(3):
+                _synthetic_run(os.path.join(runs, scen, str(k)), scen, k,
+                               scen == "object3_carpet", rng)
+        results = os.path.join(tmp, "results.json")
+        with open(results, "w") as f:
+            json.dump({"version": 1, "scenarios": [
+                {"name": "object1_carpet", "trials": 3, "successes": 3, "success_rate": 1.0,
+                 "wilson95": list(wilson95(3, 3)), "expected_outcome": "cleared",
+                 "min_success_rate": 0.9, "outcomes": {"cleared": 3},
+                 "first_attempt_success_rate": 2 / 3},
+                {"name": "object3_carpet", "trials": 3, "successes": 2, "success_rate": 2 / 3,
+                 "wilson95": list(wilson95(2, 3)), "expected_outcome": "overload_abort",
+                 "min_success_rate": 0.9, "outcomes": {"overload_abort": 2, "cleared": 1},
+                 "first_attempt_success_rate": 2 / 3}], "trials": []}, f)
+        out = os.path.join(tmp, "figures")
+        rc = main(["--runs", runs, "--results", results, "--out", out])
+        if rc != 0:
+            failures.append("plotting synthetic runs returned %d" % rc)
+        for name in ("fig8_coxa_effort.png", "fig9_obj1_efforts.png", "fig12_tip_error.png",
+                     "success_table.png"):
+            f = os.path.join(out, name)
+            if not os.path.isfile(f) or os.path.getsize(f) == 0:
+                failures.append("%s was not written or is empty" % f)
+            else:
+                with open(f, "rb") as fh:
+                    if fh.read(8) != b"\x89PNG\r\n\x1a\n":
+                        failures.append("%s is not a PNG" % f)
+        for name in ("success_table.md", "summary.md"):
+            f = os.path.join(out, name)
+            if not os.path.isfile(f) or os.path.getsize(f) == 0:
+                failures.append("%s was not written or is empty" % f)
+        md = open(os.path.join(out, "success_table.md")).read() if not failures else ""
+        if md and "[0.44, 1.00]" not in md:
+            failures.append("success_table.md lacks object1's Wilson interval [0.44, 1.00]")
+        if abs(wilson95(20, 20)[0] - 0.8389) > 1e-3:
+            failures.append("wilson95(20, 20) lower bound %.4f, expected 0.8389" %
+                            wilson95(20, 20)[0])
+        # errors name the file
+        bad = os.path.join(tmp, "bad", "0")
+        os.makedirs(bad)
+        with open(os.path.join(bad, "timeseries.csv"), "w") as f:
+            f.write("sim_time,phase\n0,shift\n")
+        try:
+            find_runs([os.path.join(tmp, "bad")])
+            failures.append("a CSV without the columns was accepted")
+        except PlotError as e:
+            if os.path.join(bad, "timeseries.csv") not in str(e):
+                failures.append("error does not name the file: %s" % e)
+        try:
+            find_runs([os.path.join(tmp, "nowhere")])
+            failures.append("a missing folder was accepted")
+        except PlotError as e:
+            if "nowhere" not in str(e):
+                failures.append("error does not name the folder: %s" % e)
+        if main(["--runs", runs, "--results", os.path.join(tmp, "runs"), "--out", out]) != 2:
+            failures.append("a folder given as --results did not fail with 2")
+    for f in failures:
+        print("selftest FAILED: " + f, file=sys.stderr)
+    if not failures:
+        print("selftest passed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
