@@ -82,8 +82,10 @@ void ManipulationController::StartReturn(double t, const JointArray& positions) 
     kinematics::LegVector q;
     for (int j = 0; j < 5; ++j) q[j] = positions[leg * 5 + j];
     Eigen::Vector3d from = stance_.kinematics().leg(leg).TipPose(q).translation();
+    Eigen::Vector3d mount = stance_.kinematics().leg(leg).mount().translation();
     returns_.push_back(legipulation::ReturnToStance(from, stance_.stance_tips()[leg] - s3,
-                                                    params_.limits, params_.return_lift_m));
+                                                    params_.limits, params_.return_lift_m,
+                                                    &mount));
   }
   phase_ = Phase::kReturn;
   phase_start_ = t;

@@ -71,7 +71,8 @@ LegPlan BuildLegPlan(const scenario::BehaviourSpec& b, int leg, const ObstacleVi
 }
 
 trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::Vector3d& stance_tip,
-                                      const trajectory::MotionLimits& limits, double lift_m) {
+                                      const trajectory::MotionLimits& limits, double lift_m,
+                                      const Eigen::Vector3d* mount, double bow_m) {
   // straight up, then a quadratic over to a point above the stance tip, then down onto it
   Eigen::Vector3d up = from + Eigen::Vector3d(0, 0, lift_m);
   Eigen::Vector3d above = stance_tip + Eigen::Vector3d(0, 0, lift_m);
@@ -82,7 +83,12 @@ trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::
   segs[1].name = "return_over";
   segs[1].order = 2;
   segs[1].end = above;
-  segs[1].desired_points = {0.5 * (up + above) + Eigen::Vector3d(0, 0, 0.02)};
+  Eigen::Vector3d mid = 0.5 * (up + above) + Eigen::Vector3d(0, 0, 0.02);
+  if (mount) {
+    Eigen::Vector3d out(mid.x() - mount->x(), mid.y() - mount->y(), 0);
+    if (out.norm() > 1e-6) mid += bow_m * out.normalized();
+  }
+  segs[1].desired_points = {mid};
   segs[1].desired_t = {0.5};
   segs[2].name = "return_down";
   segs[2].order = 1;

@@ -57,10 +57,13 @@ LegPlan BuildLegPlan(const scenario::BehaviourSpec& b, int leg, const ObstacleVi
                      const Eigen::Vector3d& tip_start, const trajectory::MotionLimits& limits,
                      const ReachFn& reach = nullptr);
 
-// Back to stance from wherever the tip is: up, over, and down onto the stance tip.
+// Back to stance from wherever the tip is: up, over, and down onto the stance tip. The way
+// over bows away from the leg's mount (`mount`, body frame) by `bow_m`, so that the leg swings
+// round extended instead of folding close to the torso.
 trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::Vector3d& stance_tip,
                                       const trajectory::MotionLimits& limits,
-                                      double lift_m = 0.06);
+                                      double lift_m = 0.06,
+                                      const Eigen::Vector3d* mount = nullptr, double bow_m = 0.08);
 
 // Watches the manipulating legs' effort readings every control cycle.
 struct OverloadEvent {
