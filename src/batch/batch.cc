@@ -217,6 +217,112 @@ std::string XmlEscape(const std::string& s) {
   return o;
 }
 
+// sorted records -> results.json, trials.csv and JUnit, with expectations and the baseline;
+// the exit code
+int FinishBatch(const std::vector<scenario::Scenario>& scenarios, std::vector<json> records,
+                const json& baseline, const std::string& out, const std::string& junit,
+                double wall_time_s) {
+  // records in a fixed order, whatever the order they finished in
+  std::sort(records.begin(), records.end(), [&](const json& a, const json& b) {
+    auto ia = std::find_if(scenarios.begin(), scenarios.end(),
+                           [&](const auto& s) { return s.name == a.value("scenario", ""); });
+    auto ib = std::find_if(scenarios.begin(), scenarios.end(),
+                           [&](const auto& s) { return s.name == b.value("scenario", ""); });
+    if (ia != ib) return ia < ib;
+    return a.value("trial", 0) < b.value("trial", 0);
+  });
+  json results = Summarise(scenarios, records);
+  results["wall_time_s"] = wall_time_s;
+
+  // expectations and baseline
+  int code = 0;
+  for (auto& sc : results["scenarios"]) {
+    std::string why;
+    if (sc["success_rate"].get<double>() < sc["min_success_rate"].get<double>()) {
+      why = "success rate below " + Num(sc["min_success_rate"]);
+    }
+    if (!baseline.is_null()) {
+      for (const auto& b : baseline["scenarios"]) {
+        if (b.value("name", "") != sc["name"].get<std::string>() || !b.contains("wilson95")) continue;
+        // below the baseline: this batch's whole interval under the baseline's, so that a
+        // small CI batch fails on a real drop and not on one unlucky trial
+        double lo = b["wilson95"][0].get<double>();
+        if (sc["wilson95"][1].get<double>() < lo) {
+          why += std::string(why.empty() ? "" : "; ") + "below the baseline's interval (" +
+                 Num(sc["wilson95"][1]) + " < " + Num(lo) + ")";
+        }
+      }
+    }
+    sc["passed"] = why.empty();
+    if (!why.empty()) {
+      sc["failure"] = why;
+      code = 1;
+    }
+    std::fprintf(stderr, "%-24s %3d/%-3d success %.2f [%.2f, %.2f] expected %s%s\n",
+                 sc["name"].get<std::string>().c_str(), sc["successes"].get<int>(),
+                 sc["trials"].get<int>(), sc["success_rate"].get<double>(),
+                 sc["wilson95"][0].get<double>(), sc["wilson95"][1].get<double>(),
+                 sc["expected_outcome"].get<std::string>().c_str(),
+                 why.empty() ? "" : ("  FAIL: " + why).c_str());
+  }
+  WriteFileAtomic(out + "/results.json", results.dump(2) + "\n");
+
+  // trials.csv: one row per trial
+  std::ostringstream csv;
+  csv << "scenario,trial,seed,expected_outcome,outcome,success,leg,key_point_error_m,"
+         "tip_rms_error_m,tip_max_error_m,overload_triggered,shutdown,robot_fell,"
+         "perception_hz,sim_time_s,wall_time_s\n";
+  for (const auto& r : records) {
+    auto f = [&](const char* k) { return r.contains(k) ? Num(r[k]) : std::string(); };
+    auto s = [&](const char* k) {
+      return r.contains(k) && r[k].is_string() ? Csv(r[k].get<std::string>()) : std::string();
+    };
+    csv << s("scenario") << "," << f("trial") << "," << f("seed") << "," << s("expected_outcome")
+        << "," << s("outcome") << "," << f("success") << "," << s("leg") << ","
+        << f("key_point_error_m") << "," << f("tip_rms_error_m") << "," << f("tip_max_error_m")
+        << "," << f("overload_triggered") << "," << f("shutdown") << "," << f("robot_fell") << ","
+        << f("perception_hz") << "," << f("sim_time_s") << "," << f("wall_time_s") << "\n";
+  }
+  WriteFileAtomic(out + "/trials.csv", csv.str());
+
+  // JUnit: a test case per scenario
+  if (!junit.empty()) {
+    std::ostringstream x;
+    int failures = 0;
+    for (const auto& sc : results["scenarios"]) failures += sc["passed"].get<bool>() ? 0 : 1;
+    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"legipulate\" tests=\""
+      << results["scenarios"].size() << "\" failures=\"" << failures << "\">\n";
+    for (const auto& sc : results["scenarios"]) {
+      x << "  <testcase classname=\"legipulate\" name=\"" << XmlEscape(sc["name"]) << "\">\n";
+      if (!sc["passed"].get<bool>()) {
+        x << "    <failure message=\"" << XmlEscape(sc["failure"]) << "\">outcomes "
+          << XmlEscape(sc["outcomes"].dump()) << "</failure>\n";
+      }
+      x << "  </testcase>\n";
+    }
+    x << "</testsuite>\n";
+    WriteFileAtomic(junit, x.str());
+  }
+  return code;
+}
+
+json LoadBaseline(const std::string& path) {
+  json baseline;
+  if (path.empty()) return baseline;
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "no such file");
+  try {
+    baseline = json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(path, "", std::string("not JSON: ") + e.what());
+  }
+  if (!baseline.is_object() || !baseline.contains("scenarios") ||
+      !baseline["scenarios"].is_array()) {
+    throw InputError(path, "scenarios", "missing or not a list");
+  }
+  return baseline;
+}
+
 }  // namespace
 
 int RunBatch(const BatchOptions& o) {
@@ -234,20 +340,7 @@ int RunBatch(const BatchOptions& o) {
       }
     }
   }
-  json baseline;
-  if (!o.baseline.empty()) {
-    std::ifstream in(o.baseline);
-    if (!in) throw InputError(o.baseline, "", "no such file");
-    try {
-      baseline = json::parse(in);
-    } catch (const json::exception& e) {
-      throw InputError(o.baseline, "", std::string("not JSON: ") + e.what());
-    }
-    if (!baseline.is_object() || !baseline.contains("scenarios") ||
-        !baseline["scenarios"].is_array()) {
-      throw InputError(o.baseline, "scenarios", "missing or not a list");
-    }
-  }
+  json baseline = LoadBaseline(o.baseline);
 
   // the work: every (scenario, trial) of this shard, minus what a resumed batch already has
   std::vector<Job> todo;
@@ -348,89 +441,72 @@ int RunBatch(const BatchOptions& o) {
     if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 
-  // records in a fixed order, whatever the order they finished in
-  std::sort(records.begin(), records.end(), [&](const json& a, const json& b) {
-    auto ia = std::find_if(scenarios.begin(), scenarios.end(),
-                           [&](const auto& s) { return s.name == a.value("scenario", ""); });
-    auto ib = std::find_if(scenarios.begin(), scenarios.end(),
-                           [&](const auto& s) { return s.name == b.value("scenario", ""); });
-    if (ia != ib) return ia < ib;
-    return a.value("trial", 0) < b.value("trial", 0);
-  });
-  json results = Summarise(scenarios, records);
-  results["wall_time_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return FinishBatch(scenarios, records, baseline, o.out, o.junit, wall);
+}
 
-  // expectations and baseline
-  int code = 0;
-  for (auto& sc : results["scenarios"]) {
-    std::string why;
-    if (sc["success_rate"].get<double>() < sc["min_success_rate"].get<double>()) {
-      why = "success rate below " + Num(sc["min_success_rate"]);
+int Merge(const std::vector<std::string>& inputs, const std::string& out,
+          const std::string& baseline_file, const std::string& junit) {
+  // every input and the records in it, before anything is written
+  if (inputs.empty()) throw InputError("merge", "", "no batch folder given");
+  json baseline = LoadBaseline(baseline_file);
+  std::vector<scenario::Scenario> scenarios;
+  std::map<std::pair<std::string, int>, std::pair<json, std::string>> by_key;
+  for (const auto& dir : inputs) {
+    std::string results = dir + "/results.json";
+    std::ifstream in(results);
+    if (!in) throw InputError(results, "", "no such file (not a batch folder?)");
+    json r;
+    try {
+      r = json::parse(in);
+    } catch (const json::exception& e) {
+      throw InputError(results, "", std::string("not JSON: ") + e.what());
     }
-    if (!baseline.is_null()) {
-      for (const auto& b : baseline["scenarios"]) {
-        if (b.value("name", "") != sc["name"].get<std::string>() || !b.contains("wilson95")) continue;
-        // below the baseline: this batch's whole interval under the baseline's, so that a
-        // small CI batch fails on a real drop and not on one unlucky trial
-        double lo = b["wilson95"][0].get<double>();
-        if (sc["wilson95"][1].get<double>() < lo) {
-          why += std::string(why.empty() ? "" : "; ") + "below the baseline's interval (" +
-                 Num(sc["wilson95"][1]) + " < " + Num(lo) + ")";
-        }
+    if (!r.contains("scenarios") || !r["scenarios"].is_array()) {
+      throw InputError(results, "scenarios", "missing or not a list");
+    }
+    for (const auto& sc : r["scenarios"]) {
+      std::string name = sc.value("name", "");
+      if (std::find_if(scenarios.begin(), scenarios.end(),
+                       [&](const auto& s) { return s.name == name; }) != scenarios.end()) {
+        continue;
+      }
+      scenario::Scenario s;
+      s.name = name;
+      s.file = sc.value("file", "");
+      s.expect.outcome = sc.value("expected_outcome", "");
+      s.expect.min_success_rate = sc.value("min_success_rate", 0.9);
+      scenarios.push_back(s);
+    }
+    if (!fs::is_directory(dir + "/trials")) continue;
+    for (const auto& e : fs::recursive_directory_iterator(dir + "/trials")) {
+      if (e.path().filename() != "result.json") continue;
+      json rec;
+      if (!ReadRecord(e.path().string(), &rec)) {
+        throw InputError(e.path().string(), "", "not a trial record");
+      }
+      auto key = std::make_pair(rec.value("scenario", ""), rec.value("trial", -1));
+      auto it = by_key.find(key);
+      if (it == by_key.end()) {
+        by_key[key] = {rec, e.path().string()};
+        continue;
+      }
+      // the same trial in two shards: fine when they agree (wall times aside)
+      json a = it->second.first, b = rec;
+      for (json* j : {&a, &b}) {
+        j->erase("wall_time_s");
+        j->erase("perception_hz");
+      }
+      if (a != b) {
+        throw InputError(e.path().string(), key.first + " trial " + std::to_string(key.second),
+                         "differs from " + it->second.second);
       }
     }
-    sc["passed"] = why.empty();
-    if (!why.empty()) {
-      sc["failure"] = why;
-      code = 1;
-    }
-    std::fprintf(stderr, "%-24s %3d/%-3d success %.2f [%.2f, %.2f] expected %s%s\n",
-                 sc["name"].get<std::string>().c_str(), sc["successes"].get<int>(),
-                 sc["trials"].get<int>(), sc["success_rate"].get<double>(),
-                 sc["wilson95"][0].get<double>(), sc["wilson95"][1].get<double>(),
-                 sc["expected_outcome"].get<std::string>().c_str(),
-                 why.empty() ? "" : ("  FAIL: " + why).c_str());
   }
-  WriteFileAtomic(o.out + "/results.json", results.dump(2) + "\n");
-
-  // trials.csv: one row per trial
-  std::ostringstream csv;
-  csv << "scenario,trial,seed,expected_outcome,outcome,success,leg,key_point_error_m,"
-         "tip_rms_error_m,tip_max_error_m,overload_triggered,shutdown,robot_fell,"
-         "perception_hz,sim_time_s,wall_time_s\n";
-  for (const auto& r : records) {
-    auto f = [&](const char* k) { return r.contains(k) ? Num(r[k]) : std::string(); };
-    auto s = [&](const char* k) {
-      return r.contains(k) && r[k].is_string() ? Csv(r[k].get<std::string>()) : std::string();
-    };
-    csv << s("scenario") << "," << f("trial") << "," << f("seed") << "," << s("expected_outcome")
-        << "," << s("outcome") << "," << f("success") << "," << s("leg") << ","
-        << f("key_point_error_m") << "," << f("tip_rms_error_m") << "," << f("tip_max_error_m")
-        << "," << f("overload_triggered") << "," << f("shutdown") << "," << f("robot_fell") << ","
-        << f("perception_hz") << "," << f("sim_time_s") << "," << f("wall_time_s") << "\n";
-  }
-  WriteFileAtomic(o.out + "/trials.csv", csv.str());
-
-  // JUnit: a test case per scenario
-  if (!o.junit.empty()) {
-    std::ostringstream x;
-    int failures = 0;
-    for (const auto& sc : results["scenarios"]) failures += sc["passed"].get<bool>() ? 0 : 1;
-    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"legipulate\" tests=\""
-      << results["scenarios"].size() << "\" failures=\"" << failures << "\">\n";
-    for (const auto& sc : results["scenarios"]) {
-      x << "  <testcase classname=\"legipulate\" name=\"" << XmlEscape(sc["name"]) << "\">\n";
-      if (!sc["passed"].get<bool>()) {
-        x << "    <failure message=\"" << XmlEscape(sc["failure"]) << "\">outcomes "
-          << XmlEscape(sc["outcomes"].dump()) << "</failure>\n";
-      }
-      x << "  </testcase>\n";
-    }
-    x << "</testsuite>\n";
-    WriteFileAtomic(o.junit, x.str());
-  }
-  return code;
+  std::vector<json> records;
+  for (auto& kv : by_key) records.push_back(kv.second.first);
+  fs::create_directories(out);
+  return FinishBatch(scenarios, records, baseline, out, junit, 0.0);
 }
 
 }  // namespace legi::batch

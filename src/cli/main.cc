@@ -82,6 +82,15 @@ int main(int argc, char** argv) {
   batch->add_option("--trial-timeout", bo.trial_timeout_s, "Seconds before a trial is killed")
       ->check(CLI::PositiveNumber)->capture_default_str();
 
+  // merge
+  CLI::App* merge = app.add_subcommand("merge", "Merge batch folders (shards) into one report");
+  std::vector<std::string> m_inputs;
+  std::string m_out, m_baseline, m_junit;
+  merge->add_option("folders", m_inputs, "Batch output folders")->required();
+  merge->add_option("--out", m_out, "Output folder for results.json and trials.csv")->required();
+  merge->add_option("--baseline", m_baseline, "results.json to compare success rates with");
+  merge->add_option("--junit", m_junit, "Write a JUnit XML report");
+
   // perceive
   CLI::App* perceive = app.add_subcommand("perceive", "Run the perception pipeline alone");
   std::string p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save;
@@ -108,6 +117,7 @@ int main(int argc, char** argv) {
       bo.executable = SelfPath();
       return legi::batch::RunBatch(bo);
     }
+    if (*merge) return legi::batch::Merge(m_inputs, m_out, m_baseline, m_junit);
     if (*perceive) {
       if (p_scenario.empty() && p_cloud.empty()) {
         throw legi::InputError("perceive", "", "give --scenario or --cloud");

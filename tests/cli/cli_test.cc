@@ -143,6 +143,15 @@ TEST(Cli, ShardsAndResumeAddUpToTheWholeBatch) {
   Result all = Legipulate("batch " + scen + " --trials 4 --resume --out " + parts);
   EXPECT_NE(all.code, 2) << all.output;
   EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(ReadJson(parts + "/results.json")));
+  // shards run apart (one folder each) and merged give the same report
+  std::string d0 = TempDir("shard0"), d1 = TempDir("shard1"), merged = TempDir("merged");
+  Legipulate("batch " + scen + " --trials 4 --shard 0/2 --out " + d0);
+  Legipulate("batch " + scen + " --trials 4 --shard 1/2 --out " + d1);
+  Result m = Legipulate("merge " + d0 + " " + d1 + " --out " + merged);
+  EXPECT_NE(m.code, 2) << m.output;
+  EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(ReadJson(merged + "/results.json")));
+  EXPECT_EQ(Legipulate("merge " + d0 + "/nothing --out " + merged + "2").code, 2);
+  EXPECT_FALSE(fs::exists(merged + "2"));
   // a finished batch is not overwritten without --resume
   Result again = Legipulate("batch " + scen + " --trials 4 --out " + whole);
   EXPECT_EQ(again.code, 2) << again.output;

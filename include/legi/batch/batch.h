@@ -39,6 +39,13 @@ std::pair<int, int> ParseShard(const std::string& text);
 // Throws legi::InputError for bad input, before anything is written.
 int RunBatch(const BatchOptions& options);
 
+// Merges the trial records of batch folders (shards run apart, for example one per machine
+// of a job array) into out/results.json and out/trials.csv; a trial found in two folders must
+// be the same record (wall times aside). Returns the exit code as RunBatch does. Throws
+// legi::InputError for a missing or unreadable folder, before anything is written.
+int Merge(const std::vector<std::string>& inputs, const std::string& out,
+          const std::string& baseline, const std::string& junit);
+
 // Summarises trial records (aggregated per scenario) into a results.json document.
 nlohmann::json Summarise(const std::vector<scenario::Scenario>& scenarios,
                          const std::vector<nlohmann::json>& records);
