@@ -1,6 +1,7 @@
 // The legipulate program as a user runs it: exit codes, messages, files, determinism.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -29,8 +30,9 @@ Result Legipulate(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+// a folder of this test process's own (two test runs at once must not share folders)
 std::string TempDir(const std::string& name) {
-  std::string d = ::testing::TempDir() + "/legi_cli_" + name;
+  std::string d = ::testing::TempDir() + "/legi_cli_" + std::to_string(::getpid()) + "_" + name;
   fs::remove_all(d);
   return d;
 }

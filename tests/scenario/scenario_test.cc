@@ -3,6 +3,7 @@
 #include "legi/scenario/scenario.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -32,7 +33,7 @@ class ScenarioFile : public ::testing::Test {
   std::string Write(const std::string& text) {
     std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
     for (char& c : name) c = c == '/' ? '_' : c;
-    path_ = ::testing::TempDir() + "/scenario_" + name + ".yaml";
+    path_ = ::testing::TempDir() + "/scenario_" + std::to_string(::getpid()) + "_" + name + ".yaml";
     std::ofstream(path_) << text;
     return path_;
   }
