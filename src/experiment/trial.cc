@@ -381,12 +381,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
                                               std::to_string(o.max_motion_s) + " s");
       if ((steps - 1) % bus_steps == 0) {
         sim.servos().BusCycle();
-        control::JointArray pos, eff;
-        auto q = sim.JointPositions();
-        for (int k = 0; k < 30; ++k) {
-          pos[k] = q[k];
-          eff[k] = sim.servos().reading(k);
-        }
+        const control::JointArray pos = sim.JointPositions(), eff = sim.EffortReadings();
         control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);
         overlay.caption = std::string("attempt ") + std::to_string(attempt + 1) + ": " +
                           control::PhaseName(out.phase) + (ctl.overload() ? " (overload)" : "");
@@ -425,8 +420,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       r.overload_triggered = true;
       r.overload_time_s = t0 + ctl.overload()->time_s;
       int k = ctl.overload()->joint;
-      r.overload_joint = std::string(kinematics::LegNames()[k / 5]) + "_" +
-                         kinematics::JointNames()[k % 5] + "_joint";
+      r.overload_joint = kinematics::JointName(k);
       r.overload_effort = ctl.overload()->effort;
     }
     // back at stance: every manipulating tip within 2 cm of its stance tip
@@ -465,8 +459,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   r.robot_fell = max_tilt > kTiltFellDeg || end.z < 0.5 * start.z;
   r.torso_drift_m = std::hypot(end.x - start.x, end.y - start.y);
   for (int k = 0; k < 30; ++k) {
-    std::string name = std::string(kinematics::LegNames()[k / 5]) + "_" +
-                       kinematics::JointNames()[k % 5] + "_joint";
+    std::string name = kinematics::JointName(k);
     r.peak_abs_effort[name] = sim.servos().peak_abs_effort(k);
     if (sim.servos().shutdown(k)) r.shutdown_joints.push_back(name);
   }

@@ -25,6 +25,10 @@ const std::array<const char*, kLegJoints>& JointNames() {
   return kNames;
 }
 
+std::string JointName(int k) {
+  return std::string(LegNames()[k / kLegJoints]) + "_" + JointNames()[k % kLegJoints] + "_joint";
+}
+
 LegChain::LegChain(std::string leg, Eigen::Isometry3d mount, std::vector<ChainJoint> joints,
                    Eigen::Isometry3d tip_offset)
     : leg_(std::move(leg)), mount_(mount), joints_(std::move(joints)), tip_offset_(tip_offset) {}
@@ -401,7 +405,7 @@ RobotKinematics RobotKinematics::FromUrdf(const std::string& path) {
                        "expected 5 revolute joints, found " + std::to_string(joints.size()));
     }
     for (int k = 0; k < kLegJoints; ++k) {
-      std::string want = leg + "_" + JointNames()[k] + "_joint";
+      std::string want = JointName(li * kLegJoints + k);
       if (joints[k].name != want) {
         throw InputError(path, "joint " + joints[k].name, "expected " + want + " at this place");
       }

@@ -314,6 +314,12 @@ std::array<double, 30> Simulation::JointVelocities() const {
   return v;
 }
 
+std::array<double, 30> Simulation::EffortReadings() const {
+  std::array<double, 30> e;
+  for (int k = 0; k < 30; ++k) e[k] = servos_.reading(k);
+  return e;
+}
+
 std::array<double, 3> Simulation::ObjectPose(int i) const {
   int b = object_bodies_.at(i);
   const mjtNum* p = data_->xpos + 3 * b;

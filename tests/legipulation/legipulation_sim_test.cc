@@ -165,12 +165,7 @@ class Legipulation : public ::testing::Test {
       }
       if ((steps - 1) % bus_steps == 0) {
         sim.servos().BusCycle();
-        control::JointArray pos, eff;
-        auto q = sim.JointPositions();
-        for (int k = 0; k < 30; ++k) {
-          pos[k] = q[k];
-          eff[k] = sim.servos().reading(k);
-        }
+        const control::JointArray pos = sim.JointPositions(), eff = sim.EffortReadings();
         // the cycles the monitor checks: those that start in the motion phase
         if (ctl.phase() == control::Phase::kMotion) r.motion_readings.emplace_back(sim.time() - t0, eff);
         control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);

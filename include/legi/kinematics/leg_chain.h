@@ -117,5 +117,7 @@ class RobotKinematics {
 // Leg names and joint names, OpenSHC order.
 const std::array<const char*, 6>& LegNames();
 const std::array<const char*, kLegJoints>& JointNames();
+// "AR_coxa_joint" for joint k of the 30 (OpenSHC order, 5 per leg), as the URDF and MJCF name it
+std::string JointName(int k);
 
 }  // namespace legi::kinematics

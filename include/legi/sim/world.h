@@ -89,6 +89,8 @@ class Simulation {
   // robot joint positions and velocities, OpenSHC order (what the servos' encoders read)
   std::array<double, 30> JointPositions() const;
   std::array<double, 30> JointVelocities() const;
+  // the servos' latest effort readings, OpenSHC order (what the bus delivers)
+  std::array<double, 30> EffortReadings() const;
   // stance joint angles from the keyframe
   const std::vector<double>& stance() const { return stance_; }
 
