@@ -233,6 +233,8 @@ int FinishBatch(const std::vector<scenario::Scenario>& scenarios, std::vector<js
   });
   json results = Summarise(scenarios, records);
   results["wall_time_s"] = wall_time_s;
+  int name_width = 24;  // the summary's first column: the longest scenario name
+  for (const auto& s : scenarios) name_width = std::max(name_width, static_cast<int>(s.name.size()));
 
   // expectations and baseline
   int code = 0;
@@ -258,8 +260,8 @@ int FinishBatch(const std::vector<scenario::Scenario>& scenarios, std::vector<js
       sc["failure"] = why;
       code = 1;
     }
-    std::fprintf(stderr, "%-24s %3d/%-3d success %.2f [%.2f, %.2f] expected %s%s\n",
-                 sc["name"].get<std::string>().c_str(), sc["successes"].get<int>(),
+    std::fprintf(stderr, "%-*s %3d/%-3d success %.2f [%.2f, %.2f] expected %s%s\n",
+                 name_width, sc["name"].get<std::string>().c_str(), sc["successes"].get<int>(),
                  sc["trials"].get<int>(), sc["success_rate"].get<double>(),
                  sc["wilson95"][0].get<double>(), sc["wilson95"][1].get<double>(),
                  sc["expected_outcome"].get<std::string>().c_str(),

@@ -15,6 +15,14 @@ const char* PhaseName(Phase p) {
   return "?";
 }
 
+BusReadings BusReadings::Healthy(const JointArray& positions, const JointArray& efforts) {
+  BusReadings b;
+  b.positions = positions;
+  b.efforts = efforts;
+  b.fresh.fill(true);
+  return b;
+}
+
 ManipulationController::ManipulationController(const StanceController& stance,
                                                const scenario::BehaviourSpec& behaviour,
                                                const std::vector<int>& legs,
@@ -24,13 +32,16 @@ ManipulationController::ManipulationController(const StanceController& stance,
       monitor_(params.overload_threshold) {
   // torso shift that keeps the remaining legs' support (one lifted leg, or the centroid of
   // what is left when both front legs work)
-  if (legs_.size() == 1) {
+  bool all_support = true;
+  for (bool b : params_.not_supporting) all_support = all_support && !b;
+  if (legs_.size() == 1 && all_support) {
     shift_ = stance_.SupportShift(legs_[0]);
   } else {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     int n = 0;
     for (int l = 0; l < 6; ++l) {
       if (std::find(legs_.begin(), legs_.end(), l) != legs_.end()) continue;
+      if (params_.not_supporting[l]) continue;
       c += stance_.stance_tips()[l].head<2>();
       ++n;
     }
@@ -94,7 +105,19 @@ void ManipulationController::StartReturn(double t, const JointArray& positions) 
 
 ControlOutput ManipulationController::Tick(double t, const JointArray& positions,
                                            const JointArray& efforts) {
+  return Tick(t, BusReadings::Healthy(positions, efforts));
+}
+
+ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
+  const JointArray& positions = bus.positions;
+  const JointArray& efforts = bus.efforts;
   ControlOutput out;
+  // the bus: cycles without a status packet, per servo
+  for (int k = 0; k < 30; ++k) silent_cycles_[k] = bus.fresh[k] ? 0 : silent_cycles_[k] + 1;
+  if (last_t_ < 0) known_errors_ = bus.hardware_error;
+  auto manipulating = [&](int k) {
+    return std::find(legs_.begin(), legs_.end(), k / 5) != legs_.end();
+  };
   const double dt = last_t_ >= 0 ? t - last_t_ : 0;
   // the manipulating legs' trim: what the encoders read short of last cycle's goal (which is
   // where the joints should be now), integrated while the legs follow their trajectories
@@ -132,6 +155,28 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
     phase_start_ = t;
     clock_ = 0;
   };
+  // a servo fault while a leg is in the air: abandon the motion and go back, as on overload
+  if (phase_ == Phase::kMotion && !overload_ && !fault_) {
+    for (int k = 0; k < 30 && !fault_; ++k) {
+      if (bus.hardware_error[k] && !known_errors_[k]) {
+        fault_ = FaultEvent{t, k, "hardware error (torque off)"};
+      } else if (manipulating(k) && silent_cycles_[k] > params_.max_silent_cycles) {
+        fault_ = FaultEvent{t, k, "no status packet for " + std::to_string(silent_cycles_[k]) +
+                                      " bus cycles"};
+      }
+    }
+    if (fault_) {
+      for (int leg : legs_) {
+        for (int j = 0; j < 5; ++j) {
+          last_goals_[leg * 5 + j] = positions[leg * 5 + j];
+          ff_velocity_[leg * 5 + j] = 0;
+          trim_[leg * 5 + j] = 0;
+        }
+      }
+      StartReturn(t, positions);
+      aborted = true;
+    }
+  }
   // phase transitions: the shifts by wall time, the legs' motions by their own clock
   auto longest = [](const auto& trajectories, auto duration) {
     double m = 0;
@@ -197,7 +242,9 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
   };
   auto fastest = [&](const JointArray& g) {
     double m = 0;
-    for (int k = 0; k < 30; ++k) m = std::max(m, std::abs(g[k] - last_goals_[k]));
+    for (int k = 0; k < 30; ++k) {
+      if (!bus.hardware_error[k]) m = std::max(m, std::abs(g[k] - last_goals_[k]));
+    }
     return dt > 0 ? m / dt : 0.0;
   };
 
@@ -210,6 +257,11 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
     out.goals = goals_at(clock_ + step, &out.desired_tips, &err);
   }
   clock_ += step;
+  // a servo with torque off follows nothing: its goal (and the next cycle's IK seed) is where
+  // it is, so that the IK works with the joint as it hangs
+  for (int k = 0; k < 30; ++k) {
+    if (bus.hardware_error[k]) out.goals[k] = last_goals_[k] = positions[k];
+  }
   // what the slower clock could not bring within the limit (an IK still converging) is rate
   // limited, as a servo's profile velocity would
   for (int k = 0; k < 30 && dt > 0 && !aborted; ++k) {

@@ -106,6 +106,7 @@ std::string Score(const ScoreInput& in) {
   if (in.fell) return "fell";
   if (in.overload_abort) return "overload_abort";
   if (!in.obstacle_at_start) return "no_obstacle";
+  if (in.obstacle_at_end && in.fault_abort) return "fault_abort";
   if (in.obstacle_at_end) return in.detected ? "blocked" : "not_detected";
   return in.manipulated ? "cleared" : "blocked";
 }
@@ -161,6 +162,21 @@ nlohmann::json TrialRecord::ToJson() const {
   j["sim_time_s"] = sim_time_s;
   j["wall_time_s"] = wall_time_s;
   j["warnings"] = warnings;
+  json aborts = json::array();
+  for (const auto& a : fault_aborts) {
+    aborts.push_back({{"attempt", a.attempt}, {"time_s", a.time_s}, {"joint", a.joint},
+                      {"reason", a.reason}});
+  }
+  j["faults"] = {{"injected", faults_injected},
+                 {"frames_dropped", frames_dropped},
+                 {"frames_stale", frames_stale},
+                 {"status_dropouts", status_dropouts},
+                 {"injected_shutdown_joint", injected_shutdown_joint.empty()
+                                                 ? json(nullptr) : json(injected_shutdown_joint)},
+                 {"injected_shutdown_time_s", injected_shutdown_joint.empty()
+                                                  ? json(nullptr) : json(injected_shutdown_time_s)},
+                 {"aborts", aborts},
+                 {"ground_tilt_deg", ground_tilt_deg}};
   return j;
 }
 
@@ -217,6 +233,9 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   for (int k = 0; k < 30; ++k) stance_q[k] = sim.stance()[k];
   control::StanceController stance(kin, stance_q);
   sensor::DepthCamera camera(sim, s.camera, Rng::Mix(r.seed, 2));
+  camera.SetFaults(s.faults.camera);
+  sim.servos().SetBusFaults(s.faults.servos.effort_noise_counts, s.faults.servos.dropout_fraction);
+  r.faults_injected = s.faults.any();
   r.gl_renderer = camera.gl_info().renderer;
   perception::ObstacleDetector detector(s.perception);
 
@@ -233,11 +252,14 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   double max_tilt = 0;
   double perception_wall = 0;
   std::optional<perception::Detection> latest;
+  double last_stamp = -1;
   auto step = [&](bool perceive) {
     if (perceive && camera.Due(sim.time())) {
       auto t0 = std::chrono::steady_clock::now();
       std::optional<DepthImage> frame = camera.MaybeCapture(sim);
-      if (frame) {
+      // a frame no newer than the last one used is stale (a repeat or a late delivery)
+      if (frame && frame->stamp_s > last_stamp) {
+        last_stamp = frame->stamp_s;
         latest = detector.Detect(*frame);
         ++r.perception_frames;
       }
@@ -253,7 +275,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   auto stand = [&](double seconds, bool perceive) {
     int steps = static_cast<int>(std::lround(seconds / sim.timestep()));
     for (int i = 0; i < steps; ++i) {
-      if (i % bus_steps == 0) sim.servos().BusCycle();
+      if (i % bus_steps == 0) sim.BusCycle();
       step(perceive);
     }
   };
@@ -287,6 +309,9 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   r.perception_hz = perception_wall > 0 ? r.perception_frames / perception_wall : 0;
   r.detected = latest && latest->detected;
   if (latest && !latest->detected) r.perception_failure = latest->failed_stage + ": " + latest->failure;
+  if (latest && latest->ground_found) {
+    r.ground_tilt_deg = std::acos(std::clamp(latest->ground.normal_up.z(), -1.0, 1.0)) * 180 / M_PI;
+  }
 
   // does perception see an obstacle in the path? (the controller's own judgement, on its box)
   auto perceived_in_path = [&](const perception::Detection& d) {
@@ -299,6 +324,9 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   // legipulation on what perception reported (ground truth stays with the scorer), again with
   // a fresh look while the obstacle is still in the path, up to the scenario's attempts
   bool manipulated = false;
+  bool last_fault_abort = false;
+  const scenario::ServoFaults& inject = s.faults.servos;
+  double motion_start = -1;  // simulation time the first motion began (for the injected fault)
   double tip_sq = 0;
   int tip_n = 0;
   std::ofstream log;
@@ -326,9 +354,17 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
     view.key_points_m = det.key_points_m;
     view.center_m = det.box.center_m;
     view.ground_z_m = det.ground_found ? -det.ground.offset_m : 0.0;
-    std::vector<int> legs = legipulation::ChooseLegs(s.leg, behaviour, view);
+    // a leg with a servo that shut down (a fault) is not used again
+    std::array<bool, 6> unusable{};
+    for (int k = 0; k < 30; ++k) unusable[k / 5] = unusable[k / 5] || sim.servos().shutdown(k);
+    std::vector<int> legs = legipulation::ChooseLegs(s.leg, behaviour, view, unusable);
+    if (legs.empty()) {
+      r.note = "no leg left to manipulate with (a servo shut down)";
+      break;
+    }
     control::ManipulationParams mp;
     mp.overload_threshold = s.overload_threshold;
+    mp.not_supporting = unusable;
     control::ManipulationController ctl(stance, behaviour, legs, view, mp);
     overlay.selected_key_point = behaviour.key_point - 1;
     overlay.planned_path_m.clear();
@@ -380,9 +416,33 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       if (steps++ > max_steps) throw RunError("manipulation did not finish in " +
                                               std::to_string(o.max_motion_s) + " s");
       if ((steps - 1) % bus_steps == 0) {
-        sim.servos().BusCycle();
-        const control::JointArray pos = sim.JointPositions(), eff = sim.EffortReadings();
-        control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);
+        sim.BusCycle();
+        control::BusReadings bus;
+        bus.positions = sim.PositionReadings();
+        bus.efforts = sim.EffortReadings();
+        for (int k = 0; k < 30; ++k) {
+          bus.fresh[k] = sim.servos().fresh(k);
+          bus.hardware_error[k] = sim.servos().hardware_error(k);
+        }
+        const control::JointArray& pos = bus.positions;
+        const control::JointArray& eff = bus.efforts;
+        control::ControlOutput out = ctl.Tick(sim.time() - t0, bus);
+        // the injected servo fault, a set time into the first manipulation's motion
+        if (inject.has_shutdown && r.injected_shutdown_joint.empty()) {
+          if (out.phase == control::Phase::kMotion && motion_start < 0) motion_start = sim.time();
+          if (motion_start >= 0 && sim.time() - motion_start >= inject.shutdown_after_motion_s) {
+            const int leg = inject.shutdown_leg == "manipulating"
+                                ? legs[0]
+                                : static_cast<int>(std::find(kinematics::LegNames().begin(),
+                                                             kinematics::LegNames().end(),
+                                                             inject.shutdown_leg) -
+                                                   kinematics::LegNames().begin());
+            const int k = leg * 5 + inject.shutdown_joint;
+            sim.servos().ForceShutdown(k);
+            r.injected_shutdown_joint = kinematics::JointName(k);
+            r.injected_shutdown_time_s = sim.time();
+          }
+        }
         overlay.caption = std::string("attempt ") + std::to_string(attempt + 1) + ": " +
                           control::PhaseName(out.phase) + (ctl.overload() ? " (overload)" : "");
         for (int k = 0; k < 30; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
@@ -423,6 +483,10 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       r.overload_joint = kinematics::JointName(k);
       r.overload_effort = ctl.overload()->effort;
     }
+    if (ctl.fault()) {
+      const control::FaultEvent& f = *ctl.fault();
+      r.fault_aborts.push_back({attempt, t0 + f.time_s, kinematics::JointName(f.joint), f.reason});
+    }
     // back at stance: every manipulating tip within 2 cm of its stance tip
     auto q = sim.JointPositions();
     r.leg_at_stance = true;
@@ -432,11 +496,14 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       double d = (kin.leg(leg).TipPose(lq).translation() - stance.stance_tips()[leg]).norm();
       if (d > 0.02) r.leg_at_stance = false;
     }
+    // (a leg with a dead joint may not get back: leg_at_stance says so)
+    last_fault_abort = ctl.fault().has_value();
     // the first attempt's outcome, scored as the final one would be
     if (attempt == 0) {
       std::vector<std::array<double, 3>> poses;
       ScoreInput in;
-      in.any_shutdown = sim.servos().any_shutdown();
+      in.any_shutdown = sim.servos().any_overload_shutdown();
+      in.fault_abort = last_fault_abort;
       in.fell = Torso(sim).tilt_deg > kTiltFellDeg || Torso(sim).z < 0.5 * start.z;
       in.overload_abort = r.overload_triggered && r.leg_at_stance;
       in.obstacle_at_start = obstacle_at_start;
@@ -445,8 +512,11 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       in.detected = true;
       r.first_attempt_outcome = Score(in);
     }
-    // an overload is final: the obstacle is too heavy for this leg (the paper's behaviour)
+    // an overload is final: the obstacle is too heavy for this leg (the paper's behaviour); so
+    // is a servo that shut down (it stays off until reset: ROBOT.md). Lost status packets are
+    // not: the next attempt starts afresh.
     if (ctl.overload()) break;
+    if (ctl.fault() && sim.servos().shutdown(ctl.fault()->joint)) break;
   }
   r.has_tip_error = tip_n > 0;
   r.tip_rms_error_m = tip_n ? std::sqrt(tip_sq / tip_n) : 0;
@@ -461,11 +531,16 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   for (int k = 0; k < 30; ++k) {
     std::string name = kinematics::JointName(k);
     r.peak_abs_effort[name] = sim.servos().peak_abs_effort(k);
-    if (sim.servos().shutdown(k)) r.shutdown_joints.push_back(name);
+    if (sim.servos().overload_shutdown(k)) r.shutdown_joints.push_back(name);
   }
-  r.shutdown = sim.servos().any_shutdown();
+  // the protective shutdown only: a servo the scenario shut down is a fault, not an overload
+  r.shutdown = sim.servos().any_overload_shutdown();
+  r.frames_dropped = camera.frames_dropped();
+  r.frames_stale = camera.frames_stale();
+  r.status_dropouts = sim.servos().dropouts();
   ScoreInput in;
   in.any_shutdown = r.shutdown;
+  in.fault_abort = last_fault_abort;
   in.fell = r.robot_fell;
   in.overload_abort = r.overload_triggered && r.leg_at_stance;
   in.obstacle_at_start = obstacle_at_start;
@@ -477,6 +552,10 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   if (r.first_attempt_outcome.empty()) r.first_attempt_outcome = r.outcome;
   r.first_attempt_success = r.first_attempt_outcome == r.expected_outcome;
   if (r.overload_triggered && !r.leg_at_stance) r.note = "overload, but the leg did not get back to stance";
+  if (!r.fault_aborts.empty() && !r.leg_at_stance) {
+    r.note = "motion abandoned (" + r.fault_aborts.back().joint + ": " +
+             r.fault_aborts.back().reason + "); the leg did not get back to stance";
+  }
   if (!r.detected && obstacle_at_start) r.note = "perception: " + r.perception_failure;
   if (video) video->Finish();
   r.warnings = sim.Warnings();

@@ -13,12 +13,25 @@ Eigen::Quaterniond TipDown() {
 }
 
 std::vector<int> ChooseLegs(const std::string& option, const scenario::BehaviourSpec& b,
-                            const ObstacleView& o) {
-  if (b.both_legs || option == "both") return {kLegAR, kLegAL};
-  if (option == "AL") return {kLegAL};
-  if (option == "AR") return {kLegAR};
-  // auto: sweep the obstacle towards the side it already leans to, from the other side
-  return {o.center_m.y() <= 0 ? kLegAL : kLegAR};
+                            const ObstacleView& o, const std::array<bool, 6>& unusable) {
+  std::vector<int> legs;
+  if (b.both_legs || option == "both") {
+    legs = {kLegAR, kLegAL};
+  } else if (option == "AL") {
+    legs = {kLegAL};
+  } else if (option == "AR") {
+    legs = {kLegAR};
+  } else {
+    // auto: sweep the obstacle towards the side it already leans to, from the other side; the
+    // other front leg when that one cannot
+    int first = o.center_m.y() <= 0 ? kLegAL : kLegAR;
+    int other = first == kLegAL ? kLegAR : kLegAL;
+    legs = {unusable[first] ? other : first};
+  }
+  for (int leg : legs) {
+    if (unusable[leg]) return {};
+  }
+  return legs;
 }
 
 Eigen::Vector3d KeyPointFor(const scenario::BehaviourSpec& b, int leg, const ObstacleView& o) {

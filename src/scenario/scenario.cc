@@ -84,8 +84,8 @@ double Object::Height() const {
 
 const std::vector<std::string>& Outcomes() {
   static const std::vector<std::string> kOutcomes = {
-      "cleared", "overload_abort", "blocked", "fell", "shutdown", "not_detected", "no_obstacle",
-      "error"};
+      "cleared",      "overload_abort", "fault_abort", "blocked", "fell",
+      "shutdown",     "not_detected",   "no_obstacle", "error"};
   return kOutcomes;
 }
 
@@ -163,6 +163,7 @@ Scenario LoadScenario(const std::string& path) {
   if (r.Has("perception")) {
     ReadPerceptionParams(r.Node("perception"), path, "perception", &s.perception);
   }
+  if (r.Has("faults")) s.faults = ReadFaultParams(r.Node("faults"), path, "faults");
   if (r.Has("expect")) {
     MapReader rr(r.Node("expect"), path, "expect");
     s.expect.outcome = OneOf(rr, "expect.outcome", rr.Get<std::string>("outcome", "a string"),

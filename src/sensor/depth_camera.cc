@@ -10,6 +10,7 @@ namespace {
 
 constexpr uint64_t kNoiseSalt = 0xd435;  // the camera's own stream of the trial seed
 constexpr double kTickEps = 1e-9;        // frame-clock slack against round-off (frames)
+constexpr uint64_t kFaultSalt = 0xfa17;  // the camera faults' own stream
 
 Eigen::Isometry3d Pose(const mjtNum* pos, const mjtNum* mat) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -55,6 +56,27 @@ void DepthCamera::Reset(uint64_t seed) {
   seed_ = Rng::Mix(seed, kNoiseSalt);
   frames_ = 0;
   next_tick_ = 0;
+  fault_rng_ = Rng(Rng::Mix(seed_, kFaultSalt));
+  last_.reset();
+  dropped_ = stale_ = 0;
+}
+
+void DepthCamera::SetFaults(const scenario::CameraFaults& faults) {
+  faults_ = faults;
+  // the true mount is the calibrated one moved by the error (body axes, roll-pitch-yaw)
+  const auto& r = faults.pose_error_rad;
+  Eigen::Isometry3d e = Eigen::Isometry3d::Identity();
+  e.linear() = (Eigen::AngleAxisd(r[2], Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(r[1], Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(r[0], Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  e.translation() = Eigen::Vector3d(faults.pose_error_m[0], faults.pose_error_m[1],
+                                    faults.pose_error_m[2]);
+  calibration_error_ = e;
+  has_pose_error_ = false;
+  for (int i = 0; i < 3; ++i) {
+    has_pose_error_ = has_pose_error_ || faults.pose_error_m[i] != 0 || r[i] != 0;
+  }
 }
 
 bool DepthCamera::Due(double t_s) const {
@@ -66,7 +88,19 @@ std::optional<DepthImage> DepthCamera::MaybeCapture(sim::Simulation& sim) {
   if (!Due(t)) return std::nullopt;
   // the next frame after this one on the k / rate grid (skipped ticks are not caught up)
   next_tick_ = static_cast<int64_t>(std::floor(t * params_.rate_hz + kTickEps)) + 1;
-  return Capture(sim.model(), sim.mutable_data());
+  // the faults draw for every due frame, in order, whether or not they strike
+  const double u_drop = fault_rng_.Uniform(0.0, 1.0), u_stale = fault_rng_.Uniform(0.0, 1.0);
+  if (u_drop < faults_.drop_fraction) {
+    ++dropped_;
+    return std::nullopt;
+  }
+  if (last_ && u_stale < faults_.stale_fraction) {
+    ++stale_;
+    return last_;
+  }
+  DepthImage image = Capture(sim.model(), sim.mutable_data());
+  if (faults_.stale_fraction > 0) last_ = image;
+  return image;
 }
 
 DepthImage DepthCamera::Capture(const mjModel* m, mjData* d) {
@@ -79,6 +113,14 @@ DepthImage DepthCamera::Capture(const mjModel* m, mjData* d) {
   // every frame its own stream: frame k's noise does not depend on earlier frames' content
   Rng rng(Rng::Mix(seed_, static_cast<uint64_t>(frames_)));
   ApplyD435Noise(params_.noise, rng, &image);
+  if (faults_.extra_noise_m > 0) {
+    for (float& z : image.depth_m) {
+      if (z > 0) z = std::max(0.0f, z + static_cast<float>(rng.Normal(0.0, faults_.extra_noise_m)));
+    }
+  }
+  // what the controller believes: the calibrated mount (the true one moved back by the error;
+  // untouched without one, so that the pose stays bit for bit the renderer's)
+  if (has_pose_error_) image.body_from_optical = calibration_error_.inverse() * image.body_from_optical;
   ++frames_;
   return image;
 }

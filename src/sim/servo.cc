@@ -13,7 +13,19 @@ ServoBank::ServoBank(int count, const scenario::ServoConfig& config)
       cycle_peak_(count, 0.0),
       reading_(count, 0.0),
       peak_abs_(count, 0.0),
-      shutdown_(count, false) {}
+      shutdown_(count, false),
+      overload_shutdown_(count, false),
+      position_(count, 0.0),
+      fresh_(count, true) {}
+
+namespace {
+constexpr uint64_t kFaultSalt = 0xfa17;  // the bus faults' own stream of the servo seed
+}  // namespace
+
+void ServoBank::SetBusFaults(double extra_noise_counts, double dropout_fraction) {
+  extra_noise_counts_ = extra_noise_counts;
+  dropout_fraction_ = dropout_fraction;
+}
 
 void ServoBank::Reset(const std::vector<double>& positions, uint64_t seed) {
   std::fill(goal_velocity_.begin(), goal_velocity_.end(), 0.0);
@@ -22,9 +34,13 @@ void ServoBank::Reset(const std::vector<double>& positions, uint64_t seed) {
   std::fill(reading_.begin(), reading_.end(), 0.0);
   std::fill(peak_abs_.begin(), peak_abs_.end(), 0.0);
   std::fill(shutdown_.begin(), shutdown_.end(), false);
-  for (int i = 0; i < count(); ++i) goal_[i] = positions.at(i);
+  std::fill(overload_shutdown_.begin(), overload_shutdown_.end(), false);
+  std::fill(fresh_.begin(), fresh_.end(), true);
+  for (int i = 0; i < count(); ++i) goal_[i] = position_[i] = positions.at(i);
   pipeline_.assign(config_.reading_latency_cycles, std::vector<double>(count(), 0.0));
   rng_ = Rng(seed);
+  fault_rng_ = Rng(Rng::Mix(seed, kFaultSalt));
+  dropouts_ = 0;
 }
 
 void ServoBank::SetGoal(int i, double position, double velocity) {
@@ -56,11 +72,11 @@ void ServoBank::Update(const double* q, const double* qd, double* torque_out) {
     effort_[i] = e;
     if (std::abs(e) > std::abs(cycle_peak_[i])) cycle_peak_[i] = e;
     peak_abs_[i] = std::max(peak_abs_[i], std::abs(e));
-    if (std::abs(e) >= config_.shutdown_effort) shutdown_[i] = true;
+    if (std::abs(e) >= config_.shutdown_effort) shutdown_[i] = overload_shutdown_[i] = true;
   }
 }
 
-void ServoBank::BusCycle() {
+void ServoBank::BusCycle(const double* pos) {
   // the cycle's peaks enter the latency pipeline; what leaves it is what the controller reads
   std::vector<double> ready = cycle_peak_;
   if (!pipeline_.empty()) {
@@ -74,13 +90,30 @@ void ServoBank::BusCycle() {
     double counts = ready[i] / (q > 0 ? q : 1.0) + rng_.Normal(0.0, config_.effort_noise_counts);
     double e = q > 0 ? std::round(counts) * q : counts;
     const double full = config_.EffortFromTorque(config_.stall_torque_nm);
-    reading_[i] = std::clamp(e, -full, full);
     cycle_peak_[i] = 0.0;
+    // a lost packet leaves the last readings in place
+    if (dropout_fraction_ > 0 && fault_rng_.Uniform(0.0, 1.0) < dropout_fraction_) {
+      fresh_[i] = false;
+      ++dropouts_;
+      continue;
+    }
+    if (extra_noise_counts_ > 0) {
+      e = std::round(e / (q > 0 ? q : 1.0) + fault_rng_.Normal(0.0, extra_noise_counts_)) *
+          (q > 0 ? q : 1.0);
+    }
+    fresh_[i] = true;
+    reading_[i] = std::clamp(e, -full, full);
+    if (pos) position_[i] = pos[i];
   }
 }
 
 bool ServoBank::any_shutdown() const {
   return std::any_of(shutdown_.begin(), shutdown_.end(), [](bool b) { return b; });
+}
+
+bool ServoBank::any_overload_shutdown() const {
+  return std::any_of(overload_shutdown_.begin(), overload_shutdown_.end(),
+                     [](bool b) { return b; });
 }
 
 }  // namespace legi::sim

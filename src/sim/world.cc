@@ -221,6 +221,45 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
   tinyxml2::XMLPrinter printer;
   doc.Print(&printer);
   w.xml = printer.CStr();
+
+  // a slippery sheet under a stance foot: where the foot stands comes from the compiled world
+  // at its stance keyframe; the sheet is 2 mm thick, so the foot stands on it and not the floor
+  const scenario::SlipperyPatch& patch = s.faults.slippery_patch;
+  if (patch.enabled) {
+    auto m = CompileMjcf(w.xml);
+    std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+    mj_resetDataKeyframe(m.get(), d.get(), mj_name2id(m.get(), mjOBJ_KEY, "stance"));
+    mj_kinematics(m.get(), d.get());
+    int site = mj_name2id(m.get(), mjOBJ_SITE, (patch.leg + "_tip").c_str());
+    if (site < 0) throw InputError(files.mjcf, "site " + patch.leg + "_tip", "missing");
+    w.has_patch = true;
+    w.patch_x_m = d->site_xpos[3 * site];
+    w.patch_y_m = d->site_xpos[3 * site + 1];
+    w.patch_friction = patch.friction;
+    constexpr double kThick = 0.002;  // metre
+    tinyxml2::XMLElement* g = doc.NewElement("geom");
+    g->SetAttribute("name", "slippery_patch");
+    g->SetAttribute("type", "box");
+    g->SetAttribute("size", Fmt({patch.size_m / 2, patch.size_m / 2, kThick / 2}).c_str());
+    g->SetAttribute("pos", Fmt({w.patch_x_m, w.patch_y_m, kThick / 2}).c_str());
+    g->SetAttribute("euler", Fmt({0, 0, s.robot_yaw_rad}).c_str());
+    g->SetAttribute("contype", 0);
+    g->SetAttribute("conaffinity", 0);
+    g->SetAttribute("rgba", "0.55 0.75 0.95 0.8");
+    worldbody->InsertAfterChild(worldbody->FirstChildElement("geom"), g);
+    for (const char* leg : {"AR", "BR", "CR", "CL", "BL", "AL"}) {
+      tinyxml2::XMLElement* pair = doc.NewElement("pair");
+      pair->SetAttribute("geom1", (std::string(leg) + "_foot").c_str());
+      pair->SetAttribute("geom2", "slippery_patch");
+      pair->SetAttribute("condim", 3);
+      pair->SetAttribute("friction",
+                         Fmt({patch.friction, patch.friction, 0.005, 0.0001, 0.0001}).c_str());
+      contact->InsertEndChild(pair);
+    }
+    tinyxml2::XMLPrinter again;
+    doc.Print(&again);
+    w.xml = again.CStr();
+  }
   return w;
 }
 
@@ -318,6 +357,17 @@ std::array<double, 30> Simulation::EffortReadings() const {
   std::array<double, 30> e;
   for (int k = 0; k < 30; ++k) e[k] = servos_.reading(k);
   return e;
+}
+
+void Simulation::BusCycle() {
+  std::array<double, 30> q = JointPositions();
+  servos_.BusCycle(q.data());
+}
+
+std::array<double, 30> Simulation::PositionReadings() const {
+  std::array<double, 30> q;
+  for (int k = 0; k < 30; ++k) q[k] = servos_.position_reading(k);
+  return q;
 }
 
 std::array<double, 3> Simulation::ObjectPose(int i) const {

@@ -1,7 +1,14 @@
 // The legipulate program as a user runs it: exit codes, messages, files, determinism.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <set>
+#include <thread>
+
+#include <fcntl.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -157,6 +164,61 @@ TEST(Cli, ShardsAndResumeAddUpToTheWholeBatch) {
   // a finished batch is not overwritten without --resume
   Result again = Legipulate("batch " + scen + " --trials 4 --out " + whole);
   EXPECT_EQ(again.code, 2) << again.output;
+}
+
+// result.json files the batch in `out` has written so far (one per finished trial)
+int FinishedTrials(const std::string& out) {
+  int n = 0;
+  if (!fs::exists(out + "/trials")) return 0;
+  for (const auto& e : fs::recursive_directory_iterator(out + "/trials")) {
+    n += e.path().filename() == "result.json";
+  }
+  return n;
+}
+
+TEST(Cli, BatchKilledMidWayResumesToTheUninterruptedResult) {
+  std::string whole = TempDir("kill_whole"), killed = TempDir("kill_resumed");
+  std::string scen = legi::test::Source("scenarios/paper/object1_carpet.yaml");
+  const int trials = 6;
+  Legipulate("batch " + scen + " --trials " + std::to_string(trials) + " --jobs 2 --out " + whole);
+  // the same batch in its own process group, killed with SIGKILL (workers too) once two trials
+  // are done: nothing gets to clean up
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    setpgid(0, 0);
+    std::string bin = std::string(LEGI_BINARY_DIR) + "/legipulate";
+    std::string n = std::to_string(trials);
+    int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    execl(bin.c_str(), bin.c_str(), "batch", scen.c_str(), "--trials", n.c_str(), "--jobs", "2",
+          "--out", killed.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  auto start = std::chrono::steady_clock::now();
+  while (FinishedTrials(killed) < 2 &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(300)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const int done_before_kill = FinishedTrials(killed);
+  kill(-pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the batch finished before it could be killed";
+  ASSERT_GE(done_before_kill, 2);
+  EXPECT_LT(FinishedTrials(killed), trials) << "killed too late to test anything";
+  EXPECT_FALSE(fs::exists(killed + "/results.json"));
+  // resumed: the finished trials are kept, the rest run, none twice
+  Result r = Legipulate("batch " + scen + " --trials " + std::to_string(trials) +
+                        " --jobs 2 --resume --out " + killed);
+  EXPECT_NE(r.code, 2) << r.output;
+  json j = ReadJson(killed + "/results.json");
+  ASSERT_EQ(j["trials"].size(), static_cast<size_t>(trials));
+  std::set<int> seen;
+  for (const auto& t : j["trials"]) EXPECT_TRUE(seen.insert(t["trial"].get<int>()).second);
+  EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(j));
 }
 
 TEST(Cli, PerceiveOnAScenarioAndOnARecordedCloud) {

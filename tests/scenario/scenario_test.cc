@@ -3,6 +3,8 @@
 #include "legi/scenario/scenario.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <unistd.h>
 
 #include <filesystem>
@@ -115,7 +117,25 @@ INSTANTIATE_TEST_SUITE_P(
             "expect:",
             "objects[1].name"},
         Bad{"yaml syntax", "seed: 3", "seed: [3", "line"},
-        Bad{"not finite", "mass_kg: 0.39", "mass_kg: .nan", "objects[0].mass_kg"}),
+        Bad{"not finite", "mass_kg: 0.39", "mass_kg: .nan", "objects[0].mass_kg"},
+        Bad{"unknown fault", "expect:", "faults:\n  gremlins: 3\nexpect:",
+            "faults.gremlins: unknown key"},
+        Bad{"fault fraction of 1", "expect:", "faults:\n  camera:\n    drop_fraction: 1\nexpect:",
+            "faults.camera.drop_fraction: must be within [0, 1)"},
+        Bad{"negative fault noise", "expect:",
+            "faults:\n  servos:\n    effort_noise_counts: -2\nexpect:",
+            "faults.servos.effort_noise_counts: must not be negative"},
+        Bad{"fault on no joint", "expect:",
+            "faults:\n  servos:\n    shutdown: {joint: AL_knee, after_motion_s: 1}\nexpect:",
+            "faults.servos.shutdown.joint"},
+        Bad{"fault with no time", "expect:",
+            "faults:\n  servos:\n    shutdown: {joint: AL_femur}\nexpect:",
+            "faults.servos.shutdown.after_motion_s: missing"},
+        Bad{"pose error not a triple", "expect:",
+            "faults:\n  camera:\n    pose_error: {rpy_deg: [1, 2]}\nexpect:",
+            "faults.camera.pose_error.rpy_deg"},
+        Bad{"patch under no leg", "expect:", "faults:\n  slippery_patch: {leg: ZZ}\nexpect:",
+            "faults.slippery_patch.leg"}),
     [](const ::testing::TestParamInfo<Bad>& i) {
       std::string n = i.param.what;
       for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
@@ -157,6 +177,29 @@ TEST(ServoConfig, ShippedFileAndEffortScale) {
   EXPECT_NEAR(c.TorqueFromEffort(3200), 5.84, 0.01);
   EXPECT_NEAR(c.TorqueFromEffort(3500), 6.39, 0.01);
   EXPECT_NEAR(c.EffortFromTorque(c.stall_torque_nm), 4603, 1e-9);
+}
+
+}  // namespace
+}  // namespace legi::scenario
+
+namespace legi::scenario {
+namespace {
+
+TEST(Faults, ShippedFaultScenariosSayWhatGoesWrong) {
+  Scenario none = LoadScenario(test::Source("scenarios/paper/object2_carpet.yaml"));
+  EXPECT_FALSE(none.faults.any());
+  Scenario s = LoadScenario(test::Source("scenarios/faults/servo_shutdown.yaml"));
+  ASSERT_TRUE(s.faults.servos.has_shutdown);
+  EXPECT_EQ(s.faults.servos.shutdown_leg, "manipulating");
+  EXPECT_EQ(s.faults.servos.shutdown_joint, 2);  // femur
+  EXPECT_DOUBLE_EQ(s.faults.servos.shutdown_after_motion_s, 1.0);
+  Scenario c = LoadScenario(test::Source("scenarios/faults/camera_pose_error.yaml"));
+  EXPECT_NEAR(c.faults.camera.pose_error_m[1], -0.005, 1e-12);         // mm -> m
+  EXPECT_NEAR(c.faults.camera.pose_error_rad[1], 2 * M_PI / 180, 1e-12);  // deg -> rad
+  Scenario p = LoadScenario(test::Source("scenarios/faults/slippery_patch.yaml"));
+  EXPECT_TRUE(p.faults.slippery_patch.enabled);
+  EXPECT_EQ(p.faults.slippery_patch.leg, "CL");
+  EXPECT_NEAR(p.faults.slippery_patch.size_m, 0.2, 1e-12);
 }
 
 }  // namespace

@@ -8,22 +8,13 @@
 
 #include "legi/scenario/robot_config.h"
 #include "legi/scenario/scenario.h"
+#include "sensor_test_util.h"
 #include "test_util.h"
 
 namespace legi::sensor {
 namespace {
 
-struct RobotWorld {
-  scenario::Scenario s;
-  std::unique_ptr<sim::Simulation> sim;
-  explicit RobotWorld(const std::string& file)
-      : s(scenario::LoadScenario(legi::test::Source(file))) {
-    Rng rng(s.seed);
-    auto w = sim::BuildWorld(s, sim::ModelFiles::Default(), rng);
-    sim = std::make_unique<sim::Simulation>(
-        w, scenario::LoadServoConfig(sim::ModelFiles::Default().servos));
-  }
-};
+using test::RobotWorld;
 
 scenario::CameraParams Ideal() {
   scenario::CameraParams c;

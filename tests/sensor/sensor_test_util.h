@@ -6,7 +6,10 @@
 #include <memory>
 #include <string>
 
+#include "legi/scenario/robot_config.h"
+#include "legi/scenario/scenario.h"
 #include "legi/sim/world.h"
+#include "test_util.h"
 
 namespace legi::sensor::test {
 
@@ -31,6 +34,19 @@ struct World {
     data.reset(mj_makeData(model.get()));
     mj_forward(model.get(), data.get());
     camera = mj_name2id(model.get(), mjOBJ_CAMERA, "down");
+  }
+};
+
+// the robot in a scenario's world (seeded with the scenario's seed)
+struct RobotWorld {
+  scenario::Scenario s;
+  std::unique_ptr<sim::Simulation> sim;
+  explicit RobotWorld(const std::string& file)
+      : s(scenario::LoadScenario(legi::test::Source(file))) {
+    Rng rng(s.seed);
+    auto w = sim::BuildWorld(s, sim::ModelFiles::Default(), rng);
+    sim = std::make_unique<sim::Simulation>(
+        w, scenario::LoadServoConfig(sim::ModelFiles::Default().servos));
   }
 };
 

@@ -158,5 +158,91 @@ TEST(ServoBank, SameSeedSameReadings) {
   EXPECT_NE(readings(5), readings(6));
 }
 
+// a bank of three servos held against a constant load, the bus read every 10 steps
+struct HeldBank {
+  ServoBank bank;
+  double q[3] = {0, 0, 0}, qd[3] = {0, 0, 0}, tau[3] = {0, 0, 0};
+  explicit HeldBank(double extra_noise = 0, double dropout = 0) : bank(3, scenario::ServoConfig()) {
+    bank.Reset({0, 0, 0}, 11);
+    bank.SetBusFaults(extra_noise, dropout);
+    for (int k = 0; k < 3; ++k) bank.SetGoal(k, 0.02);  // 1.6 N m, about 880 on the load scale
+  }
+  void Cycle(int i) {
+    for (int k = 0; k < 3; ++k) q[k] = 1e-4 * i;  // the joints creep, so positions change
+    for (int s = 0; s < 10; ++s) bank.Update(q, qd, tau);
+    bank.BusCycle(q);
+  }
+};
+
+TEST(ServoBusFaults, LostPacketsKeepTheLastReadingsAndAreNotFresh) {
+  HeldBank h(0, 0.3);
+  int stale = 0, cycles = 2000;
+  for (int i = 0; i < cycles; ++i) {
+    double before_e[3], before_q[3];
+    for (int k = 0; k < 3; ++k) {
+      before_e[k] = h.bank.reading(k);
+      before_q[k] = h.bank.position_reading(k);
+    }
+    h.Cycle(i);
+    for (int k = 0; k < 3; ++k) {
+      if (h.bank.fresh(k)) {
+        EXPECT_DOUBLE_EQ(h.bank.position_reading(k), h.q[k]);
+      } else {
+        ++stale;
+        EXPECT_EQ(h.bank.reading(k), before_e[k]);
+        EXPECT_EQ(h.bank.position_reading(k), before_q[k]);
+      }
+    }
+  }
+  EXPECT_EQ(stale, h.bank.dropouts());
+  // binomial(6000, 0.3): 1800 +- 35; 5 sigma
+  EXPECT_NEAR(stale, 0.3 * 3 * cycles, 180);
+  HeldBank clean;
+  for (int i = 0; i < 100; ++i) clean.Cycle(i);
+  EXPECT_EQ(clean.bank.dropouts(), 0);
+}
+
+TEST(ServoBusFaults, ExtraNoiseWidensTheReadingsBySigma) {
+  auto spread = [](double extra) {
+    HeldBank h(extra, 0);
+    double sum = 0, sq = 0;
+    int n = 0;
+    for (int i = 0; i < 3000; ++i) {
+      h.Cycle(0);
+      if (i < 10) continue;
+      sum += h.bank.reading(0);
+      sq += h.bank.reading(0) * h.bank.reading(0);
+      ++n;
+    }
+    double mean = sum / n;
+    return std::sqrt(sq / n - mean * mean);
+  };
+  scenario::ServoConfig c;
+  const double base = spread(0), noisy = spread(30);
+  EXPECT_LT(base, 3 * c.effort_noise_counts * c.effort_quantum);
+  const double expected = std::hypot(30.0, c.effort_noise_counts) * c.effort_quantum;
+  EXPECT_NEAR(noisy, expected, 0.1 * expected);
+}
+
+TEST(ServoBusFaults, AFaultShutdownIsLimpButNotAnOverload) {
+  HeldBank h;
+  h.Cycle(0);
+  ASSERT_GT(std::abs(h.tau[1]), 1.0);
+  h.bank.ForceShutdown(1);
+  h.Cycle(1);
+  EXPECT_TRUE(h.bank.shutdown(1));
+  EXPECT_TRUE(h.bank.hardware_error(1));
+  EXPECT_FALSE(h.bank.overload_shutdown(1));
+  EXPECT_FALSE(h.bank.any_overload_shutdown());
+  EXPECT_TRUE(h.bank.any_shutdown());
+  EXPECT_EQ(h.tau[1], 0.0);
+  EXPECT_NE(h.tau[0], 0.0);
+  // stays off (ROBOT.md: until the scenario is reset)
+  for (int i = 2; i < 200; ++i) h.Cycle(i);
+  EXPECT_TRUE(h.bank.shutdown(1));
+  h.bank.Reset({0, 0, 0}, 1);
+  EXPECT_FALSE(h.bank.shutdown(1));
+}
+
 }  // namespace
 }  // namespace legi::sim

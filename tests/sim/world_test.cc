@@ -127,3 +127,38 @@ TEST(World, SurfacesChangeSliding) {
 
 }  // namespace
 }  // namespace legi::sim
+
+namespace legi::sim {
+namespace {
+
+TEST(World, SlipperyPatchLiesUnderItsFootWithItsFriction) {
+  scenario::Scenario s = scenario::LoadScenario(test::Source("scenarios/faults/slippery_patch.yaml"));
+  Rng rng(s.seed);
+  WorldSpec w = BuildWorld(s, ModelFiles::Default(), rng);
+  ASSERT_TRUE(w.has_patch);
+  Simulation sim(w, Servos());
+  const mjModel* m = sim.model();
+  int g = mj_name2id(m, mjOBJ_GEOM, "slippery_patch");
+  ASSERT_GE(g, 0);
+  // under the CL foot at stance, its half side 0.1 m
+  const int cl = 3;
+  const mjtNum* tip = sim.data()->site_xpos + 3 * sim.robot().tip_site[cl];
+  EXPECT_NEAR(std::hypot(m->geom_pos[3 * g] - tip[0], m->geom_pos[3 * g + 1] - tip[1]), 0, 1e-6);
+  EXPECT_NEAR(m->geom_size[3 * g], 0.1, 1e-9);
+  // every foot meets it through a pair with the patch's friction, the floor keeps its own
+  int pairs = 0;
+  for (int p = 0; p < m->npair; ++p) {
+    if (m->pair_geom2[p] == g || m->pair_geom1[p] == g) {
+      ++pairs;
+      EXPECT_NEAR(m->pair_friction[5 * p], 0.1, 1e-12);
+    }
+  }
+  EXPECT_EQ(pairs, 6);
+  // a scenario without the fault has none
+  scenario::Scenario plain = scenario::LoadScenario(test::Source("scenarios/paper/object2_carpet.yaml"));
+  Rng rng2(plain.seed);
+  EXPECT_FALSE(BuildWorld(plain, ModelFiles::Default(), rng2).has_patch);
+}
+
+}  // namespace
+}  // namespace legi::sim

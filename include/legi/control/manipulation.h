@@ -37,6 +37,30 @@ struct ManipulationParams {
   // encoders), with this time constant, and by at most trim_max_rad per joint.
   double trim_time_constant_s = 0.15;  // second; 0 turns the trim off
   double trim_max_rad = 0.06;          // radian
+  // servo faults during the motion: a hardware error (torque off) on any servo, or a
+  // manipulating joint without a status packet for more than this many bus cycles (its load
+  // is not watched any more), abandons the motion and the legs return to stance from where
+  // they are, as on overload; a servo with torque off is given its present position
+  int max_silent_cycles = 5;
+  // legs that do not carry the body (a servo shut down): the torso shifts over the others
+  std::array<bool, 6> not_supporting{};
+};
+
+// The servo bus as the controller reads it in one cycle.
+struct BusReadings {
+  JointArray positions{};  // radian, present positions of the last status packets
+  JointArray efforts{};    // present load, the paper's effort scale
+  std::array<bool, 30> fresh{};           // the status packet arrived this cycle
+  std::array<bool, 30> hardware_error{};  // the servo reports a hardware error (torque off)
+  // every servo answered with no error (what a plain positions-and-efforts cycle means)
+  static BusReadings Healthy(const JointArray& positions, const JointArray& efforts);
+};
+
+// Why the motion was abandoned when it was not an overload.
+struct FaultEvent {
+  double time_s = 0;  // second, from the start of the manipulation
+  int joint = -1;     // OpenSHC order
+  std::string reason;
 };
 
 enum class Phase { kShift, kMotion, kReturn, kUnshift, kDone };
@@ -64,10 +88,14 @@ class ManipulationController {
   // one control cycle at time t (second, from the start of the manipulation) with the servos'
   // latest readings: positions (radian) and efforts
   ControlOutput Tick(double t, const JointArray& positions, const JointArray& efforts);
+  // the same with the bus's status: lost packets and hardware errors
+  ControlOutput Tick(double t, const BusReadings& bus);
 
   bool done() const { return phase_ == Phase::kDone; }
   Phase phase() const { return phase_; }
   const std::optional<legipulation::OverloadEvent>& overload() const { return overload_; }
+  // a servo fault that abandoned the motion, if one did
+  const std::optional<FaultEvent>& fault() const { return fault_; }
   const std::vector<legipulation::LegPlan>& plans() const { return plans_; }
   const std::vector<int>& legs() const { return legs_; }
   Eigen::Vector2d shift() const { return shift_; }
@@ -91,6 +119,10 @@ class ManipulationController {
   Phase phase_ = Phase::kShift;
   double phase_start_ = 0;
   std::optional<legipulation::OverloadEvent> overload_;
+  std::optional<FaultEvent> fault_;
+  std::array<int, 30> silent_cycles_{};
+  std::array<bool, 30> known_errors_{};  // hardware errors already there at the first cycle
+
   JointArray last_goals_{};
   double last_t_ = -1;
   double clock_ = 0;  // second: the trajectories' own time within the current phase

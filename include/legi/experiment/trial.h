@@ -73,6 +73,21 @@ struct TrialRecord {
   double wall_time_s = 0;
   std::string warnings;       // MuJoCo warnings, empty when none
 
+  // faults: what the scenario injected and what the controller saw of them
+  bool faults_injected = false;
+  int64_t frames_dropped = 0;          // due camera frames that never arrived
+  int64_t frames_stale = 0;            // frames that arrived again, ignored by their stamp
+  int64_t status_dropouts = 0;         // servo status packets lost
+  std::string injected_shutdown_joint; // the servo the scenario shut down, "" if none
+  double injected_shutdown_time_s = 0;
+  struct FaultAbort {
+    int attempt = 0;
+    double time_s = 0;
+    std::string joint, reason;
+  };
+  std::vector<FaultAbort> fault_aborts;  // motions abandoned for a servo fault
+  double ground_tilt_deg = 0;  // the perceived ground plane's tilt from body z (camera pose check)
+
   nlohmann::json ToJson() const;
 };
 
@@ -89,6 +104,7 @@ struct ScoreInput {
   bool any_shutdown = false;
   bool fell = false;
   bool overload_abort = false;  // overload triggered and the leg returned to stance
+  bool fault_abort = false;     // the last motion was abandoned for a servo fault
   bool manipulated = false;     // a leg moved to manipulate
   bool obstacle_at_start = false;
   bool obstacle_at_end = false;

@@ -25,9 +25,12 @@ struct ObstacleView {
 };
 
 // The leg(s) a behaviour uses: "AL", "AR", "both", or "auto" (the leg on the side the obstacle
-// reaches least into, so that it is swept towards the side it already leans to).
+// reaches least into, so that it is swept towards the side it already leans to). Legs marked in
+// `unusable` (a servo that shut down) are not used: "auto" takes the other front leg, and
+// nothing is returned when no leg the option allows is left.
 std::vector<int> ChooseLegs(const std::string& leg_option, const scenario::BehaviourSpec& b,
-                            const ObstacleView& obstacle);
+                            const ObstacleView& obstacle,
+                            const std::array<bool, 6>& unusable = {});
 
 // +1 for a left leg, -1 for a right one: the mirror of the behaviour's frame
 double SideSign(int leg);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "legi/scenario/camera_params.h"
+#include "legi/scenario/fault_params.h"
 #include "legi/scenario/perception_params.h"
 
 namespace legi::scenario {
@@ -67,6 +68,7 @@ struct Scenario {
   std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};
   CameraParams camera;          // the simulated D435 (`camera:`)
   PerceptionParams perception;  // the pipeline's stages (`perception:`)
+  FaultParams faults;           // injected faults (`faults:`), none by default
   Expect expect;
 };
 

@@ -11,6 +11,7 @@
 #include "legi/common/depth_image.h"
 #include "legi/common/rng.h"
 #include "legi/scenario/camera_params.h"
+#include "legi/scenario/fault_params.h"
 #include "legi/sensor/depth_renderer.h"
 #include "legi/sim/world.h"
 
@@ -31,7 +32,13 @@ class DepthCamera {
   // whether a frame is due at simulation time t_s (frames at k / rate_hz, the first at t = 0)
   bool Due(double t_s) const;
 
-  // a frame when one is due at the simulation's time, else nothing (and no rendering)
+  // faults of the camera (scenario `faults.camera`): frames dropped, frames delivered twice,
+  // extra depth noise, a mount that differs from the calibration the images carry. Drawn from
+  // their own stream, so that a fault-free camera gives the same frames as before.
+  void SetFaults(const scenario::CameraFaults& faults);
+
+  // a frame when one is due at the simulation's time, else nothing (and no rendering). With
+  // faults: nothing for a dropped frame, the previous frame again (its stamp) for a stale one.
   std::optional<DepthImage> MaybeCapture(sim::Simulation& sim);
 
   // a frame now, whatever the clock (d: as for DepthRenderer::Render)
@@ -44,6 +51,8 @@ class DepthCamera {
   const scenario::CameraParams& params() const { return params_; }
   // frames captured since construction or Reset
   int64_t frames() const { return frames_; }
+  int64_t frames_dropped() const { return dropped_; }
+  int64_t frames_stale() const { return stale_; }
 
  private:
   scenario::CameraParams params_;
@@ -53,6 +62,12 @@ class DepthCamera {
   int64_t frames_ = 0;
   int64_t next_tick_ = 0;  // index of the next due frame: due at next_tick_ / rate_hz
   std::vector<uint8_t> rgb_;
+  scenario::CameraFaults faults_;
+  Eigen::Isometry3d calibration_error_ = Eigen::Isometry3d::Identity();  // true from calibrated
+  bool has_pose_error_ = false;
+  Rng fault_rng_;
+  std::optional<DepthImage> last_;  // the last delivered frame (for a stale one)
+  int64_t dropped_ = 0, stale_ = 0;
 };
 
 // The pose of camera `camera_id`'s optical frame (x right, y down, z forward) in body

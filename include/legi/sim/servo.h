@@ -27,19 +27,36 @@ class ServoBank {
   // Samples the load (peak hold) and trips the shutdown.
   void Update(const double* q, const double* qd, double* torque_out);
 
+  // faults injected on the bus (scenario `faults.servos`): extra reading noise, lost status
+  // packets; drawn from their own stream so that a fault-free trial is unchanged
+  void SetBusFaults(double extra_noise_counts, double dropout_fraction);
+
   // a bus cycle (the controller's period): the reading the controller sees now is the peak
-  // |effort| (signed) of an earlier cycle, quantised and noisy
-  void BusCycle();
+  // |effort| (signed) of an earlier cycle, quantised and noisy, and the present positions
+  // (radian, per servo; null keeps the last ones). A servo whose status packet is lost this
+  // cycle keeps its previous readings and is not fresh.
+  void BusCycle(const double* positions = nullptr);
 
   double reading(int i) const { return reading_[i]; }             // effort, paper scale
+  double position_reading(int i) const { return position_[i]; }   // radian, last status packet
+  bool fresh(int i) const { return fresh_[i]; }  // its status packet arrived this bus cycle
+  int64_t dropouts() const { return dropouts_; }  // status packets lost since Reset
   double true_effort(int i) const { return effort_[i]; }          // this step, no noise
   double peak_abs_effort(int i) const { return peak_abs_[i]; }    // since Reset, no noise
+  // torque off (limp) until Reset: the protective shutdown or a fault (ROBOT.md: as a real
+  // Dynamixel until a power cycle)
   bool shutdown(int i) const { return shutdown_[i]; }
   bool any_shutdown() const;
+  // the protective shutdown (the servo reached the shutdown effort), not an injected fault
+  bool overload_shutdown(int i) const { return overload_shutdown_[i]; }
+  bool any_overload_shutdown() const;
+  // the hardware error bit of its status packet, as the controller reads it
+  bool hardware_error(int i) const { return shutdown_[i]; }
   int count() const { return static_cast<int>(goal_.size()); }
   const scenario::ServoConfig& config() const { return config_; }
 
-  // torque off on servo i as a fault would do (the protective shutdown is the same state)
+  // torque off on servo i as a fault would do (an input-voltage error: the same state as the
+  // protective shutdown, but not an overload)
   void ForceShutdown(int i) { shutdown_[i] = true; }
 
  private:
@@ -50,8 +67,12 @@ class ServoBank {
   std::vector<std::vector<double>> pipeline_;  // cycle peaks waiting out the reading latency
   std::vector<double> reading_;
   std::vector<double> peak_abs_;
-  std::vector<bool> shutdown_;
-  Rng rng_;
+  std::vector<bool> shutdown_, overload_shutdown_;
+  std::vector<double> position_;
+  std::vector<bool> fresh_;
+  double extra_noise_counts_ = 0, dropout_fraction_ = 0;
+  int64_t dropouts_ = 0;
+  Rng rng_, fault_rng_;
 };
 
 }  // namespace legi::sim

@@ -39,6 +39,9 @@ struct WorldSpec {
   double tip_friction = 0;
   std::vector<PlacedObject> objects;
   double robot_x_m = 0, robot_y_m = 0, robot_yaw_rad = 0;
+  // a low-friction sheet under a stance foot (scenario faults.slippery_patch), world frame
+  bool has_patch = false;
+  double patch_x_m = 0, patch_y_m = 0, patch_friction = 0;
 };
 
 // Builds the world MJCF of one trial: the scenario's surface and objects, randomised with rng
@@ -91,6 +94,11 @@ class Simulation {
   std::array<double, 30> JointVelocities() const;
   // the servos' latest effort readings, OpenSHC order (what the bus delivers)
   std::array<double, 30> EffortReadings() const;
+  // a bus cycle: every servo's status packet (present position and load) read
+  void BusCycle();
+  // the present positions of the last status packets, OpenSHC order (the encoders as the
+  // controller reads them: a lost packet leaves the previous value)
+  std::array<double, 30> PositionReadings() const;
   // stance joint angles from the keyframe
   const std::vector<double>& stance() const { return stance_; }
 

@@ -1,0 +1,1 @@
+legi_add_test(experiment_fault_test SOURCES fault_trial_test.cc LIBS legi_experiment)
