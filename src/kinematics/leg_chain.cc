@@ -1,5 +1,6 @@
 #include "legi/kinematics/leg_chain.h"
 
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Cholesky>
@@ -350,8 +351,24 @@ RobotKinematics RobotKinematics::FromUrdf(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();
+  // urdfdom reports why through console_bridge, on several lines of stderr: keep its first
+  // error for our one line instead
+  struct FirstError : console_bridge::OutputHandler {
+    std::string text;
+    void log(const std::string& t, console_bridge::LogLevel level, const char*, int) override {
+      if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && text.empty()) text = t;
+    }
+  } first_error;
+  console_bridge::useOutputHandler(&first_error);
+  struct Restore {
+    ~Restore() { console_bridge::restorePreviousOutputHandler(); }
+  } restore;
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(ss.str());
-  if (!model) throw InputError(path, "", "not a valid URDF (urdfdom could not parse it)");
+  if (!model) {
+    std::string why = first_error.text.empty() ? "urdfdom could not parse it" : first_error.text;
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw InputError(path, "", "not a valid URDF: " + why);
+  }
   if (!model->getRoot() || model->getRoot()->name != "base_link") {
     throw InputError(path, "link base_link", "the root link must be base_link");
   }

@@ -2,6 +2,7 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -65,6 +66,7 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
                      "'" + s.surface + "' is not in " + files.surfaces + " (" + names + ")");
   }
   WorldSpec w;
+  w.mjcf_file = files.mjcf;
   w.surface = s.surface;
   w.tip_friction = it->second.tip_friction;
   w.object_friction = it->second.object_friction;
@@ -309,8 +311,27 @@ RobotIndex RobotIndex::Lookup(const mjModel* m) {
   return r;
 }
 
+namespace {
+
+// the world compiled and its robot found, or bad input in the robot's MJCF (what the builder
+// adds is tested; a failure here comes from the file it was given)
+std::unique_ptr<mjModel, ModelDeleter> CompileWorld(const WorldSpec& world) {
+  try {
+    auto m = CompileMjcf(world.xml);
+    RobotIndex::Lookup(m.get());
+    return m;
+  } catch (const RunError& e) {
+    if (world.mjcf_file.empty()) throw;
+    std::string why = e.what();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw InputError(world.mjcf_file, "", why);
+  }
+}
+
+}  // namespace
+
 Simulation::Simulation(const WorldSpec& world, const scenario::ServoConfig& servos)
-    : world_(world), model_(CompileMjcf(world.xml)), data_(mj_makeData(model_.get())),
+    : world_(world), model_(CompileWorld(world)), data_(mj_makeData(model_.get())),
       index_(RobotIndex::Lookup(model_.get())), servos_(30, servos) {
   const mjModel* m = model_.get();
   for (int k = 0; k < 30; ++k) {

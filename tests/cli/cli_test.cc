@@ -221,6 +221,86 @@ TEST(Cli, BatchKilledMidWayResumesToTheUninterruptedResult) {
   EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(j));
 }
 
+// a copy of models/ with one file changed: text `from` replaced by `to` (or the file cut to
+// `to` when from is empty)
+std::string ModelsWith(const std::string& name, const std::string& file, const std::string& from,
+                       const std::string& to) {
+  std::string root = TempDir("root_" + name);
+  fs::create_directories(root);
+  fs::copy(legi::test::Source("models"), root + "/models", fs::copy_options::recursive);
+  std::string path = root + "/models/" + file;
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (from.empty()) {
+    text = text.substr(0, text.size() / 3);
+  } else {
+    size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << file << ": " << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  std::ofstream(path, std::ios::trunc) << text;
+  return root;
+}
+
+TEST(Cli, BadModelAndReferenceFilesExitTwoNamingTheFile) {
+  struct Case {
+    std::string name, file, from, to, says;
+  };
+  const std::vector<Case> cases = {
+      {"surfaces", "surfaces.yaml", "object_friction: 0.7", "object_friction: -0.7",
+       "surfaces.carpet.object_friction"},
+      {"servos", "weaver/servos.yaml", "reading_latency_cycles: 1", "reading_latency: 1",
+       "servo.reading_latency: unknown key"},
+      {"behaviours", "behaviours.yaml", "push_aside:", "push_aside: [", "line"},
+      {"urdf_cut", "weaver/weaver.urdf", "", "", "not a valid URDF"},
+      {"mjcf_cut", "weaver/weaver.xml", "", "", "cannot read MJCF"},
+      {"mjcf_joint", "weaver/weaver.xml", "name=\"AL_tibia_joint\"", "name=\"AL_knee_joint\"",
+       "AL_tibia_joint"},
+  };
+  const std::string scen = legi::test::Source("scenarios/paper/object2_carpet.yaml");
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::string root = ModelsWith(c.name, c.file, c.from, c.to);
+    std::string out = root + "/out";
+    std::string cmd = "LEGI_ROOT=" + root + " " + std::string(LEGI_BINARY_DIR) + "/legipulate run " +
+                      scen + " --out " + out + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string text;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof(buf), p)) > 0) text.append(buf, n);
+    int status = pclose(p);
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << text;
+    EXPECT_NE(text.find(root + "/models/" + c.file), std::string::npos) << text;
+    EXPECT_NE(text.find(c.says), std::string::npos) << text;
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+    EXPECT_FALSE(fs::exists(out));
+  }
+  // a baseline that is not one
+  std::string dir = TempDir("bad_baseline");
+  fs::create_directories(dir);
+  std::ofstream(dir + "/not_json.json") << "{not json";
+  std::ofstream(dir + "/no_list.json") << "{\"scenarios\": 3}";
+  for (const std::string f : {"not_json.json", "no_list.json"}) {
+    Result r = Legipulate("batch " + scen + " --trials 1 --baseline " + dir + "/" + f +
+                          " --out " + dir + "/out");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(dir + "/" + f), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir + "/out"));
+  }
+  // clouds that are not
+  std::ofstream(dir + "/garbage.pcd") << "garbage\n";
+  std::ofstream(dir + "/short.pcd") << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                                       "COUNT 1 1 1\nWIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA ascii\n"
+                                       "1 2 3\n4 5\n";
+  for (const std::string f : {"garbage.pcd", "short.pcd"}) {
+    Result r = Legipulate("perceive --cloud " + dir + "/" + f + " --out " + dir + "/p.json");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(dir + "/" + f), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir + "/p.json"));
+  }
+}
+
 TEST(Cli, PerceiveOnAScenarioAndOnARecordedCloud) {
   std::string out = TempDir("perceive");
   fs::create_directories(out);

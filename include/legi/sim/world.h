@@ -34,6 +34,7 @@ struct PlacedObject {
 // What the world builder decided for one trial.
 struct WorldSpec {
   std::string xml;             // complete MJCF
+  std::string mjcf_file;       // the robot's MJCF it was built from (for errors)
   std::string surface;
   double object_friction = 0;  // after randomisation
   double tip_friction = 0;
