@@ -221,6 +221,69 @@ TEST(Cli, BatchKilledMidWayResumesToTheUninterruptedResult) {
   EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(j));
 }
 
+// the pids of a process's children (Linux /proc)
+std::vector<pid_t> Children(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+  std::vector<pid_t> out;
+  pid_t c;
+  while (in >> c) out.push_back(c);
+  return out;
+}
+
+TEST(Cli, ACrashedOrHungTrialIsAnErrorAndTheBatchGoesOn) {
+  const std::string scen = legi::test::Source("scenarios/paper/object1_carpet.yaml");
+  // hung: a time limit no trial can meet
+  std::string hung = TempDir("hung");
+  Result h = Legipulate("batch " + scen + " --trials 2 --jobs 2 --trial-timeout 0.5 --out " + hung);
+  EXPECT_EQ(h.code, 1) << h.output;
+  json jh = ReadJson(hung + "/results.json");
+  ASSERT_EQ(jh["trials"].size(), 2u);
+  for (const auto& t : jh["trials"]) {
+    EXPECT_EQ(t["outcome"], "error");
+    EXPECT_NE(t["note"].get<std::string>().find("timed out"), std::string::npos) << t;
+  }
+  // crashed: the first trial's worker gets SIGSEGV from outside; the batch records it and
+  // runs the other two
+  std::string crashed = TempDir("crashed");
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::string bin = std::string(LEGI_BINARY_DIR) + "/legipulate";
+    int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    execl(bin.c_str(), bin.c_str(), "batch", scen.c_str(), "--trials", "3", "--jobs", "1",
+          "--out", crashed.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  auto start = std::chrono::steady_clock::now();
+  std::vector<pid_t> workers;
+  while ((workers = Children(pid)).empty() &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(workers.size(), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(workers[0], SIGSEGV);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);  // an error trial misses the expectation
+  json jc = ReadJson(crashed + "/results.json");
+  ASSERT_EQ(jc["trials"].size(), 3u);
+  int errors = 0;
+  for (const auto& t : jc["trials"]) {
+    if (t["outcome"] == "error") {
+      ++errors;
+      EXPECT_EQ(t["trial"], 0);
+      EXPECT_NE(t["note"].get<std::string>().find("crashed (signal 11)"), std::string::npos) << t;
+    } else {
+      EXPECT_EQ(t["outcome"], "cleared");
+    }
+  }
+  EXPECT_EQ(errors, 1);
+}
+
 // a copy of models/ with one file changed: text `from` replaced by `to` (or the file cut to
 // `to` when from is empty)
 std::string ModelsWith(const std::string& name, const std::string& file, const std::string& from,
