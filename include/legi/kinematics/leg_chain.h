@@ -39,6 +39,7 @@ class LegChain {
   const std::string& leg() const { return leg_; }
   const std::vector<ChainJoint>& joints() const { return joints_; }
   const Eigen::Isometry3d& mount() const { return mount_; }  // body frame -> first joint's parent
+  const Eigen::Isometry3d& tip_offset() const { return tip_offset_; }  // last joint -> tip
 
   // frames in the body frame
   LegFrames Frames(const LegVector& q) const;
@@ -97,6 +98,35 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
 IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& previous,
                  int iterations = 8, double damping = 0.02);
+
+// Where a leg's tip can get to, closest to a point: for planning a trajectory that stays within
+// the leg's reach (the paper's rule: beyond it, follow the behaviour as closely as the leg can).
+struct ReachOptions {
+  double limit_margin_rad = 0.06;  // radian: every joint stays this far inside its limits
+  double tolerance_m = 1e-4;       // metre: a target this close to the workspace is reachable
+};
+
+struct ReachResult {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // the target itself when reachable, else
+                                                    // the closest point of the workspace
+  LegVector q = LegVector::Zero();  // a configuration within the margins that puts the tip there
+  double distance_m = 0;            // metre: from the target to the workspace
+  bool reachable = false;           // distance_m under options.tolerance_m
+  bool direction_reached = false;   // q also points the tarsus along the preferred direction
+};
+
+// The point of the leg's workspace closest to target, the workspace being where the tip gets
+// with every joint at least options.limit_margin_rad inside its limits. A reachable target is
+// its own answer; otherwise the answer is the minimum of the tip's distance to the target over
+// that joint box, taken over descents from a fixed set of starts (closed-form guesses from the
+// target, a grid over the joint ranges), the first of equally close ends kept. The point
+// depends on the target, the chain and the options only: not on a seed, on the preferred
+// direction, or on which local minimum another solver stops in. For a reachable target, q
+// points the tarsus along preferred_direction (for example straight down; null for no
+// preference) when SolveIk finds a way to, within the margins. Deterministic; never throws.
+ReachResult NearestReachable(const LegChain& chain, const Eigen::Vector3d& target,
+                             const Eigen::Vector3d* preferred_direction,
+                             const ReachOptions& options = ReachOptions());
 
 // The robot's six legs in OpenSHC order (AR BR CR CL BL AL), from a URDF file.
 class RobotKinematics {
