@@ -51,18 +51,15 @@ void ManipulationController::BuildPlans(const std::vector<Eigen::Vector3d>& star
   plans_.clear();
   for (size_t i = 0; i < legs_.size(); ++i) {
     const int leg = legs_[i];
-    // the closest point the leg reaches, tip down when it can, within the margins the
-    // tracking IK keeps from the joint limits
+    // the closest point the leg reaches, with a margin from the joint limits beyond the one
+    // the tracking IK keeps; a point within a millimetre of the workspace is left where it is
+    // (the tracking IK then points the tip down there when it can)
     const kinematics::LegChain& chain = stance_.kinematics().leg(leg);
-    kinematics::LegVector seed;
-    for (int j = 0; j < 5; ++j) seed[j] = stance_.stance_q()[leg * 5 + j];
-    auto reach = [&chain, seed](const Eigen::Vector3d& p) {
-      const Eigen::Vector3d down(0, 0, -1);
-      kinematics::IkResult r = kinematics::SolveIk(chain, p, &down, seed);
-      if (r.position_error_m > 1e-3) r = kinematics::SolveIk(chain, p, nullptr, r.q);
-      kinematics::LegVector margin = kinematics::LegVector::Constant(0.06);
-      kinematics::LegVector q = r.q.cwiseMax(chain.Lower() + margin).cwiseMin(chain.Upper() - margin);
-      return r.position_error_m > 1e-3 ? Eigen::Vector3d(chain.TipPose(q).translation()) : p;
+    auto reach = [&chain](const Eigen::Vector3d& p) {
+      kinematics::ReachOptions options;
+      options.limit_margin_rad = 0.06;
+      options.tolerance_m = 1e-3;
+      return kinematics::NearestReachable(chain, p, nullptr, options).point;
     };
     plans_.push_back(
         legipulation::BuildLegPlan(behaviour_, leg, obstacle_, starts[i], params_.limits, reach));
