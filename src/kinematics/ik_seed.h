@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 
 #include "legi/kinematics/leg_chain.h"
 
@@ -15,6 +16,21 @@ namespace legi::kinematics::internal {
 // 2-4 not parallel), and *q is left alone.
 bool AnalyticIkSeed(const LegChain& chain, const Eigen::Vector3d& target_position,
                     const Eigen::Vector3d* target_direction, LegVector* q);
+
+// Closed-form inverse kinematics of the position and the tarsus direction, for a chain of the
+// robot's shape, from its own geometry: the coxat joint on the coxa axis and square to it, the
+// pitch joints (femur, tibia, tarsus) about one axis square to the coxat axis, every link
+// offset in their plane. The leg's plane must hold the coxat joint, the target and the
+// direction, which leaves two planes (its normal either way) and two coxa-coxat pairs for each;
+// in a plane, the tarsus joint is the target less the tarsus along the direction, and the femur
+// and tibia reach it knee up or knee down. With plane_normal, the plane is that one instead
+// (it must hold the coxat joint and the target) and the direction is the nearest in it: for a
+// position alone. Writes the exact solutions within the joint limits (up to 8, angles in
+// [-pi, pi]) and returns how many; 0 when the chain is not of that shape, the plane is not
+// determined (the direction points at the coxat joint) or no solution is within the limits.
+int AnalyticIkSolutions(const LegChain& chain, const Eigen::Vector3d& target_position,
+                        const Eigen::Vector3d& direction, std::array<LegVector, 8>* solutions,
+                        const Eigen::Vector3d* plane_normal = nullptr);
 
 // One SolveIk try from one seed, without restarts: position and direction together, then
 // position alone when the position was not reached that way. direction: unit or null.

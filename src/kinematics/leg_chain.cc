@@ -205,7 +205,7 @@ double AngleIn(const Eigen::Vector3d& v, const Eigen::Vector3d& e1, const Eigen:
   return std::atan2(v.dot(e2), v.dot(e1));
 }
 
-double Wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+double Wrap(double a) { return std::remainder(a, 2 * M_PI); }  // to [-pi, pi]
 
 }  // namespace
 
@@ -275,6 +275,109 @@ bool AnalyticIkSeed(const LegChain& chain, const Eigen::Vector3d& target_positio
   return true;
 }
 
+int AnalyticIkSolutions(const LegChain& chain, const Eigen::Vector3d& target_position,
+                        const Eigen::Vector3d& preferred_direction,
+                        std::array<LegVector, 8>* out, const Eigen::Vector3d* plane_normal) {
+  const std::vector<ChainJoint>& jt = chain.joints();
+  if (jt.size() != kLegJoints) return 0;
+  // the shape: coxa axis a0, coxat axis b1 (both in the coxa joint's frame), the pitch axis
+  // ac (in the coxat joint's frame) and a (in the pitch joints' own frames)
+  const Eigen::Vector3d a0 = jt[0].axis, a1 = jt[1].axis, a = jt[2].axis;
+  const Eigen::Vector3d b1 = jt[1].origin.linear() * a1;
+  const Eigen::Vector3d ac = jt[2].origin.linear() * a;
+  const Eigen::Isometry3d& tip_off = chain.tip_offset();
+  const double eps = 1e-9;
+  bool shape = jt[1].origin.translation().cross(a0).norm() < eps &&
+               std::abs(b1.dot(a0)) < eps && std::abs(ac.dot(a1)) < eps &&
+               std::abs(ac.dot(jt[2].origin.translation())) < eps &&
+               std::abs(a.dot(tip_off.translation())) < eps &&
+               std::abs(a.dot(tip_off.linear().col(0))) < eps;
+  for (int i = 3; i < kLegJoints; ++i) {
+    shape = shape && jt[i].axis.isApprox(a, eps) && jt[i].origin.linear().isIdentity(eps) &&
+            std::abs(a.dot(jt[i].origin.translation())) < eps;
+  }
+  if (!shape) return 0;
+  auto within = [&](int i, double q) { return q >= jt[i].lower && q <= jt[i].upper; };
+
+  // the planar chain in the femur joint's frame: e1 along the femur link, e2 = a x e1; the
+  // tibia link, the tip offset and the tarsus direction (the tip's x axis) as angles from e1
+  const Eigen::Vector3d t3 = jt[3].origin.translation(), t4 = jt[4].origin.translation();
+  const double l1 = t3.norm(), l2 = t4.norm(), lt = tip_off.translation().norm();
+  if (l1 < eps || l2 < eps) return 0;
+  const Eigen::Vector3d e1 = t3 / l1, e2 = a.cross(e1);
+  const double alpha2 = AngleIn(t4, e1, e2);
+  const double alpha_t = AngleIn(tip_off.translation(), e1, e2);
+  const double alpha_d = AngleIn(tip_off.linear().col(0), e1, e2);
+
+  // the leg's plane holds the coxat joint, the target and the direction: its normal m, in the
+  // frame the coxa turns in; or the plane is given, and the direction is the nearest in it
+  const Eigen::Isometry3d base = chain.mount() * jt[0].origin;
+  const Eigen::Vector3d hip = base * jt[1].origin.translation();
+  Eigen::Vector3d m, direction = preferred_direction;
+  if (plane_normal) {
+    m = plane_normal->normalized();
+    if (std::abs(m.dot(target_position - hip)) > eps) return 0;
+    direction -= m.dot(direction) * m;
+    if (direction.norm() < eps) return 0;
+    direction.normalize();
+    m = base.linear().transpose() * m;
+  } else {
+    m = base.linear().transpose() * (target_position - hip).cross(direction);
+    if (m.norm() < eps) return 0;
+    m.normalize();
+  }
+
+  // the pitch axis at coxat angle y is v0 turned by y about b1 (square to it), at an angle
+  // theta0 + y from a0; the coxa then turns it about a0 onto the plane's normal, either way
+  const Eigen::Vector3d v0 = jt[1].origin.linear() * ac, w0 = b1.cross(v0);
+  const double theta0 = AngleIn(v0, a0, b1.cross(a0));
+  int n = 0;
+  for (double sign : {1.0, -1.0}) {
+    const Eigen::Vector3d normal = sign * m;
+    const Eigen::Vector3d normal_perp = normal - a0.dot(normal) * a0;
+    const double theta = std::acos(std::clamp(a0.dot(normal), -1.0, 1.0));
+    for (double side : {1.0, -1.0}) {
+      if (side < 0 && std::abs(std::sin(theta)) < eps) break;  // the same angle twice
+      const double y = Wrap(side * theta - theta0);
+      if (!within(1, y)) continue;
+      const Eigen::Vector3d v = std::cos(y) * v0 + std::sin(y) * w0;
+      const Eigen::Vector3d v_perp = v - a0.dot(v) * a0;
+      const double c = std::atan2(a0.dot(v_perp.cross(normal_perp)), v_perp.dot(normal_perp));
+      if (!within(0, c)) continue;
+
+      // in the plane: the tarsus joint is the target less the tarsus along the direction
+      const Eigen::Matrix3d rc = Eigen::AngleAxisd(c, a0).toRotationMatrix() *
+                                 jt[1].origin.linear();
+      const Eigen::Matrix3d ry = Eigen::AngleAxisd(y, a1).toRotationMatrix();
+      const Eigen::Matrix3d r = base.linear() * rc * ry * jt[2].origin.linear();
+      const Eigen::Vector3d femur =
+          base * (jt[1].origin.translation() + rc * (ry * jt[2].origin.translation()));
+      const Eigen::Vector3d u1 = r * e1, u2 = r * e2;  // the plane's axes, body frame
+      const Eigen::Vector3d p = target_position - femur;
+      const double sum = std::atan2(direction.dot(u2), direction.dot(u1)) - alpha_d;
+      const double px = p.dot(u1) - lt * std::cos(sum + alpha_t);
+      const double pz = p.dot(u2) - lt * std::sin(sum + alpha_t);
+      const double dist = std::hypot(px, pz);
+      if (dist > l1 + l2 + eps || dist < std::abs(l1 - l2) - eps || dist < eps) continue;
+
+      // femur and tibia to the tarsus joint, knee up then knee down; the tarsus to the direction
+      const double bend =
+          std::acos(std::clamp((l1 * l1 + dist * dist - l2 * l2) / (2 * l1 * dist), -1.0, 1.0));
+      const double to_tarsus = std::atan2(pz, px);
+      for (double knee : {1.0, -1.0}) {
+        if (knee < 0 && bend < eps) break;  // stretched: one solution
+        LegVector q;
+        q << c, y, Wrap(to_tarsus + knee * bend), 0, 0;
+        const double link2 = std::atan2(pz - l1 * std::sin(q[2]), px - l1 * std::cos(q[2]));
+        q[3] = Wrap(link2 - alpha2 - q[2]);
+        q[4] = Wrap(sum - q[2] - q[3]);
+        if (within(2, q[2]) && within(3, q[3]) && within(4, q[4])) (*out)[n++] = q;
+      }
+    }
+  }
+  return n;
+}
+
 IkResult SolveIkFrom(const LegChain& chain, const Eigen::Vector3d& target_position,
                      const Eigen::Vector3d* d, const LegVector& seed, const IkOptions& options) {
   Attempt a = DescendTask(chain, target_position, d, seed, options);
@@ -300,6 +403,53 @@ IkResult SolveIkFrom(const LegChain& chain, const Eigen::Vector3d& target_positi
 
 }  // namespace internal
 
+namespace {
+
+// SolveIk's closed-form candidates (within the limits) from the seed's frames. For a position
+// alone, those of the first of these tarsus directions that has any: in the leg's plane through
+// the target nearest the seed's, the seed's direction (the nearest in that plane), then along
+// the line from the coxat joint to the target and turned from it by 45 and 90 degrees either
+// way; in the upright plane through the target, along that line and 45 degrees from it
+std::vector<LegVector> ClosedFormCandidates(const LegChain& chain, const Eigen::Vector3d& target,
+                                            const Eigen::Vector3d* dir, const LegFrames& seed) {
+  std::vector<LegVector> candidates;
+  std::array<LegVector, 8> solutions;
+  auto add = [&](const Eigen::Vector3d& direction, const Eigen::Vector3d* normal) {
+    int n = internal::AnalyticIkSolutions(chain, target, direction, &solutions, normal);
+    candidates.insert(candidates.end(), solutions.begin(), solutions.begin() + n);
+    return n > 0;
+  };
+  if (dir) {
+    add(*dir, nullptr);
+    return candidates;
+  }
+  const Eigen::Vector3d leg = target - seed.joint[1].translation();
+  if (leg.norm() < 1e-9) return candidates;
+  const Eigen::Vector3d along = leg.normalized();
+  const Eigen::Vector3d pitch = seed.joint[2].linear() * chain.joints()[2].axis;
+  const Eigen::Vector3d seed_plane = pitch - pitch.dot(along) * along;
+  const Eigen::Vector3d upright = along.cross(Eigen::Vector3d::UnitZ());
+  // the direction turned from the line by angle about the plane's normal
+  auto turned = [&](const Eigen::Vector3d& normal, double angle) {
+    return Eigen::Vector3d(std::cos(angle) * along +
+                           std::sin(angle) * normal.normalized().cross(along));
+  };
+  if (seed_plane.norm() > 1e-9) {
+    if (add(seed.tip.linear().col(0), &seed_plane)) return candidates;
+    for (double angle : {0.0, M_PI / 4, -M_PI / 4, M_PI / 2, -M_PI / 2}) {
+      if (add(turned(seed_plane, angle), &seed_plane)) return candidates;
+    }
+  }
+  if (upright.norm() > 1e-9) {
+    for (double angle : {0.0, M_PI / 4, -M_PI / 4}) {
+      if (add(turned(upright, angle), &upright)) return candidates;
+    }
+  }
+  return candidates;
+}
+
+}  // namespace
+
 IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& seed,
                  const IkOptions& options) {
@@ -318,10 +468,37 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
     Attempt y{b.q, b.position_error_m, b.direction_error_rad, 0};
     return Better(x, y, d != nullptr, options);
   };
-  // from the seed, then from restart seeds until one converges. (internal::AnalyticIkSeed as a
-  // try before the restarts cut the workspace bench from ~127 to ~93 us, but changed the
-  // closest points the manipulation planner gets for unreachable targets: left out until that
-  // is understood; ik_bench reports how often it would spare the restarts.)
+  if (options.analytic_seed) {
+    // the seed, when it already solves the task
+    const LegVector q0 = chain.Clamp(seed);
+    TaskState s0 = Evaluate(chain, target_position, d, q0, options);
+    if (Done(s0, d, options)) {
+      IkResult r;
+      r.q = q0;
+      r.position_error_m = s0.pos_err;
+      r.direction_error_rad = s0.dir_err;
+      r.converged = true;
+      return r;
+    }
+    // the closed-form solutions, the nearest the seed first, each polished by a few damped
+    // least squares iterations
+    std::vector<LegVector> candidates = ClosedFormCandidates(chain, target_position, d, s0.frames);
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [&](const LegVector& a, const LegVector& b) {
+                       return (a - q0).squaredNorm() < (b - q0).squaredNorm();
+                     });
+    IkOptions polish = options;
+    polish.max_iterations = std::min(options.max_iterations, 10);
+    for (const LegVector& c : candidates) {
+      IkResult a = internal::SolveIkFrom(chain, target_position, d, c, polish);
+      iterations += a.iterations;
+      if (a.converged) {
+        a.iterations = iterations;
+        return a;
+      }
+    }
+  }
+  // from the seed, then from restart seeds until one converges
   IkResult best = attempt(seed);
   for (size_t k = 0; k < RestartFractions().size() && !best.converged; ++k) {
     LegVector from = lo + range.cwiseProduct(RestartFractions()[k]);

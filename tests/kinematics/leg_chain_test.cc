@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "ik_seed.h"
 #include "legi/common/error.h"
 #include "test_util.h"
 
@@ -114,8 +115,50 @@ TEST(LegChainTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
   }
 }
 
+TEST(LegIkTest, ClosedFormSolutionsReachThePoseAndIncludeTheOneItCameFrom) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(13);
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    for (int sample = 0; sample < 200; ++sample) {
+      LegVector q = RandomConfig(chain, rng);
+      Eigen::Isometry3d tip = chain.TipPose(q);
+      const Eigen::Vector3d dir = tip.linear().col(0);
+      std::array<LegVector, 8> solutions;
+      int n = internal::AnalyticIkSolutions(chain, tip.translation(), dir, &solutions);
+      ASSERT_GE(n, 1) << chain.leg() << " " << q.transpose();
+      double nearest = HUGE_VAL;
+      for (int k = 0; k < n; ++k) {
+        Eigen::Isometry3d got = chain.TipPose(solutions[k]);
+        EXPECT_LT((got.translation() - tip.translation()).norm(), 1e-9);
+        EXPECT_LT(AngleBetween(got.linear().col(0), dir), 1e-7);
+        EXPECT_LE(solutions[k].cwiseAbs().maxCoeff(), M_PI);
+        nearest = std::min(nearest, (solutions[k] - q).cwiseAbs().maxCoeff());
+      }
+      EXPECT_LT(nearest, 1e-6) << chain.leg() << " " << q.transpose();
+    }
+  }
+}
+
+TEST(LegIkTest, NearbyTargetsGetTheSolutionNearTheSeed) {
+  // as the controller asks: tip down, a centimetre from where the stance leg's tip is
+  const RobotKinematics& kin = Weaver();
+  const Eigen::Vector3d down(0, 0, -1);
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    const Eigen::Vector3d tip = chain.TipPose(StanceSeed(l)).translation();
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+      offset[k / 2] = k % 2 ? -0.01 : 0.01;
+      IkResult r = SolveIk(chain, tip + offset, &down, StanceSeed(l));
+      EXPECT_TRUE(r.converged) << chain.leg() << " k " << k;
+      EXPECT_LT((r.q - StanceSeed(l)).cwiseAbs().maxCoeff(), 0.15) << chain.leg() << " k " << k;
+    }
+  }
+}
+
 // random configurations within limits -> FK -> targets, solved from the stance seed
-void CheckReachable(bool with_direction) {
+void CheckReachable(bool with_direction, const IkOptions& options = IkOptions()) {
   const RobotKinematics& kin = Weaver();
   std::mt19937 rng(with_direction ? 11 : 12);
   const int kSamples = 2000;
@@ -128,7 +171,7 @@ void CheckReachable(bool with_direction) {
     Eigen::Isometry3d tip = chain.TipPose(q);
     Eigen::Vector3d pos = tip.translation();
     Eigen::Vector3d dir = tip.linear().col(0);
-    IkResult r = SolveIk(chain, pos, with_direction ? &dir : nullptr, StanceSeed(l));
+    IkResult r = SolveIk(chain, pos, with_direction ? &dir : nullptr, StanceSeed(l), options);
     // always within limits, finite, and the reported error is the achieved error
     ASSERT_TRUE(WithinLimits(chain, r.q)) << r.q.transpose();
     ASSERT_TRUE(r.q.allFinite());
@@ -143,8 +186,9 @@ void CheckReachable(bool with_direction) {
   }
   double rate = double(good) / kSamples;
   testing::Test::RecordProperty("under_1mm_rate", std::to_string(rate));
-  std::printf("%s: under 1 mm %d/%d (%.2f%%), converged %d, worst %.4f m\n",
-              with_direction ? "position+direction" : "position", good, kSamples, 100 * rate,
+  std::printf("%s%s: under 1 mm %d/%d (%.2f%%), converged %d, worst %.4f m\n",
+              with_direction ? "position+direction" : "position",
+              options.analytic_seed ? "" : " (no closed form)", good, kSamples, 100 * rate,
               converged, worst);
   EXPECT_GE(rate, 0.99);
 }
@@ -152,6 +196,21 @@ void CheckReachable(bool with_direction) {
 TEST(LegIkTest, ConvergesToReachablePositionsAcrossTheWorkspace) { CheckReachable(false); }
 
 TEST(LegIkTest, ConvergesToReachablePosesWithTarsusDirection) { CheckReachable(true); }
+
+// the descents alone (what SolveIk falls back on when no closed-form solution converges)
+IkOptions WithoutClosedForm() {
+  IkOptions o;
+  o.analytic_seed = false;
+  return o;
+}
+
+TEST(LegIkTest, DescentsAloneConvergeToReachablePositions) {
+  CheckReachable(false, WithoutClosedForm());
+}
+
+TEST(LegIkTest, DescentsAloneConvergeToReachablePosesWithTarsusDirection) {
+  CheckReachable(true, WithoutClosedForm());
+}
 
 TEST(LegIkTest, TargetAtTheSeedIsSolvedImmediately) {
   const RobotKinematics& kin = Weaver();

@@ -69,6 +69,9 @@ struct IkOptions {
   double direction_weight = 0.1;          // metre per radian: how much the direction counts
   double limit_margin_rad = 0.05;         // joint-limit avoidance starts this far from a limit
   double max_step_rad = 0.3;              // per iteration, per joint
+  // SolveIk tries the closed-form solutions before any descent (false: only the descents from
+  // the seed and the restart seeds, the solver as it was; kept as the benchmark's baseline)
+  bool analytic_seed = true;
 };
 
 struct IkResult {
@@ -79,13 +82,21 @@ struct IkResult {
   bool converged = false;           // both errors within tolerance
 };
 
-// Damped least squares IK from a seed, with joint-limit avoidance in the null space of the task.
-// The damping follows a Levenberg-Marquardt schedule (starts at options.damping, shrinks while
-// steps lower the error, grows when they do not); when the seed does not converge, a fixed set
-// of restart seeds spread over the joint ranges is tried and the best result kept (position
-// first, then direction); `iterations` counts all of them. Deterministic.
+// Global IK for a tip position and, when given, the tarsus direction. A seed that already solves
+// the task is returned as it is. Otherwise the closed-form solutions from the leg's geometry
+// (coxa and coxat put the leg's plane through the target and the direction, the planar
+// femur-tibia pair knee up or down, the tarsus along the direction; for a position alone, a
+// few tarsus directions in the plane nearest the seed's, then in the upright one) that are
+// within the limits are tried nearest the seed first, each polished by a few damped least
+// squares steps.
+// When none converges (or options.analytic_seed is off): damped least squares from the seed,
+// with joint-limit avoidance in the null space of the task and a Levenberg-Marquardt damping
+// schedule (starts at options.damping, shrinks while steps lower the error, grows when they do
+// not), then from a fixed set of restart seeds spread over the joint ranges, the best result
+// kept (position first, then direction); `iterations` counts the descents' steps. Deterministic.
 // Outside the workspace it returns the closest configuration it found (never throws) and
-// reports the error: the trajectory's behaviour is followed as closely as the leg can.
+// reports the error: the trajectory's behaviour is followed as closely as the leg can (to plan
+// within the leg's reach, use NearestReachable, whose answer does not depend on a seed).
 IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& seed,
                  const IkOptions& options = IkOptions());
