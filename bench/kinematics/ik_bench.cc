@@ -1,12 +1,15 @@
-// One IK solve of the front right leg (target: under 20 us).
+// One IK solve of the front right leg (target: under 20 us), with the closed-form solutions and,
+// as the baseline in the same run, without them (the solver as it was).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <map>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
-#include "ik_seed.h"
 #include "legi/kinematics/leg_chain.h"
 
 namespace {
@@ -60,14 +63,19 @@ std::vector<Target> WorkspaceTargets(const LegChain& chain) {
   return t;
 }
 
+// one SolveIk per iteration, over the targets in turn, from the stance; state.range(0): with the
+// closed-form solutions (1) or the descents and restarts alone, the solver as it was (0)
 void Run(benchmark::State& state, const std::vector<Target>& targets, bool with_direction) {
   const LegChain& chain = Weaver().leg(0);
+  legi::kinematics::IkOptions options;
+  options.analytic_seed = state.range(0) != 0;
   size_t k = 0;
   double iterations = 0, solves = 0;
   for (auto _ : state) {
     const Target& t = targets[k++ % targets.size()];
     IkResult r = legi::kinematics::SolveIk(chain, t.position,
-                                           with_direction ? &t.direction : nullptr, Stance());
+                                           with_direction ? &t.direction : nullptr, Stance(),
+                                           options);
     benchmark::DoNotOptimize(r);
     iterations += r.iterations;
     solves += 1;
@@ -95,49 +103,97 @@ void BM_IkWorkspaceFromStancePositionOnly(benchmark::State& state) {
   Run(state, t, false);
 }
 
-// how often a solve still needs the restart seeds: the stance seed's try, then the analytic
-// guess's try (what SolveIk does before its restarts), on the workspace targets
-void RestartCounts(const char* what, const std::vector<Target>& targets, bool with_direction) {
+// what the solves end with, with and without the closed-form solutions: how many converge, how
+// many need no descent step at all (the seed or a closed-form solution was exact), how many
+// run the restarts (no closed-form solution converged)
+void Outcomes(const char* what, const std::vector<Target>& targets, bool with_direction) {
   const LegChain& chain = Weaver().leg(0);
-  int seed_ok = 0, guess_ok = 0, guess_alone_ok = 0, restarts = 0, converged = 0;
-  for (const Target& t : targets) {
-    const Eigen::Vector3d* d = with_direction ? &t.direction : nullptr;
-    Eigen::Vector3d dir = t.direction.normalized();
-    const Eigen::Vector3d* dn = with_direction ? &dir : nullptr;
-    LegVector guess;
-    bool have = legi::kinematics::internal::AnalyticIkSeed(chain, t.position, dn, &guess);
-    bool g = have && legi::kinematics::internal::SolveIkFrom(chain, t.position, dn, guess,
-                                                            legi::kinematics::IkOptions())
-                         .converged;
-    bool s = legi::kinematics::internal::SolveIkFrom(chain, t.position, dn, Stance(),
-                                                    legi::kinematics::IkOptions())
-                 .converged;
-    seed_ok += s;
-    guess_alone_ok += g;
-    guess_ok += !s && g;
-    restarts += !s && !g;
-    converged += legi::kinematics::SolveIk(chain, t.position, d, Stance()).converged;
+  for (bool closed_form : {true, false}) {
+    legi::kinematics::IkOptions options;
+    options.analytic_seed = closed_form;
+    int converged = 0, no_step = 0, iterations = 0;
+    for (const Target& t : targets) {
+      IkResult r = legi::kinematics::SolveIk(chain, t.position,
+                                             with_direction ? &t.direction : nullptr, Stance(),
+                                             options);
+      converged += r.converged;
+      no_step += r.iterations == 0;
+      iterations += r.iterations;
+    }
+    std::printf("%-26s %-17s %zu targets: converged %d, without a descent step %d, "
+                "%.1f iterations per solve\n",
+                what, closed_form ? "closed form:" : "descents alone:", targets.size(), converged,
+                no_step, double(iterations) / targets.size());
   }
-  std::printf("%-34s %zu targets: stance seed converges %d, analytic guess alone %d; "
-              "guess rescues %d, restarts still needed %d (%.1f%%); SolveIk converged %d\n",
-              what, targets.size(), seed_ok, guess_alone_ok, guess_ok, restarts,
-              100.0 * restarts / targets.size(), converged);
 }
+
+// the console's table, then each benchmark's time with the closed form against without it
+// (the median of the repetitions when there are several)
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.error_occurred) continue;
+      std::string name = r.run_name.str();
+      Time t{r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
+      if (r.run_type == Run::RT_Iteration && !medians_.count(name)) times_[name].push_back(t);
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+        medians_.insert(name);
+        times_[name] = {t};
+      }
+      if (std::find(order_.begin(), order_.end(), name) == order_.end()) order_.push_back(name);
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    const std::string with = "/closed_form:1", without = "/closed_form:0";
+    for (const std::string& name : order_) {
+      if (name.size() < with.size() || name.compare(name.size() - with.size(), with.size(), with))
+        continue;
+      std::string base = name.substr(0, name.size() - with.size());
+      auto other = times_.find(base + without);
+      if (other == times_.end()) continue;
+      Time a = Median(times_[name]), b = Median(other->second);
+      std::printf("%-38s closed form %8.2f us (CPU %8.2f), descents alone %8.2f us (CPU %8.2f): "
+                  "%.1fx faster\n",
+                  base.c_str(), a.real, a.cpu, b.real, b.cpu, b.cpu / a.cpu);
+    }
+  }
+
+ private:
+  struct Time {
+    double real, cpu;  // microsecond per solve
+  };
+  static Time Median(std::vector<Time> v) {
+    std::sort(v.begin(), v.end(), [](const Time& x, const Time& y) { return x.cpu < y.cpu; });
+    return v[v.size() / 2];
+  }
+  std::map<std::string, std::vector<Time>> times_;
+  std::set<std::string> medians_;  // names whose median the library reported
+  std::vector<std::string> order_;
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  RestartCounts("workspace, with direction", WorkspaceTargets(Weaver().leg(0)), true);
-  RestartCounts("workspace, position only", WorkspaceTargets(Weaver().leg(0)), false);
-  RestartCounts("tracking, with direction", TrackingTargets(Weaver().leg(0)), true);
+  Outcomes("workspace, with direction", WorkspaceTargets(Weaver().leg(0)), true);
+  Outcomes("workspace, position only", WorkspaceTargets(Weaver().leg(0)), false);
+  Outcomes("tracking, with direction", TrackingTargets(Weaver().leg(0)), true);
+  Outcomes("tracking, position only", TrackingTargets(Weaver().leg(0)), false);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return 0;
 }
 
-BENCHMARK(BM_IkTrackingStep)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_IkTrackingStepPositionOnly)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_IkWorkspaceFromStance)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_IkWorkspaceFromStancePositionOnly)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkTrackingStep)->ArgName("closed_form")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkTrackingStepPositionOnly)
+    ->ArgName("closed_form")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkWorkspaceFromStance)
+    ->ArgName("closed_form")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkWorkspaceFromStancePositionOnly)
+    ->ArgName("closed_form")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
