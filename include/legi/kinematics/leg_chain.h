@@ -39,6 +39,7 @@ class LegChain {
   const std::string& leg() const { return leg_; }
   const std::vector<ChainJoint>& joints() const { return joints_; }
   const Eigen::Isometry3d& mount() const { return mount_; }  // body frame -> first joint's parent
+  const Eigen::Isometry3d& tip_offset() const { return tip_offset_; }  // last joint -> tip
 
   // frames in the body frame
   LegFrames Frames(const LegVector& q) const;
@@ -68,6 +69,9 @@ struct IkOptions {
   double direction_weight = 0.1;          // metre per radian: how much the direction counts
   double limit_margin_rad = 0.05;         // joint-limit avoidance starts this far from a limit
   double max_step_rad = 0.3;              // per iteration, per joint
+  // SolveIk tries the closed-form solutions before any descent (false: only the descents from
+  // the seed and the restart seeds, the solver as it was; kept as the benchmark's baseline)
+  bool analytic_seed = true;
 };
 
 struct IkResult {
@@ -78,13 +82,21 @@ struct IkResult {
   bool converged = false;           // both errors within tolerance
 };
 
-// Damped least squares IK from a seed, with joint-limit avoidance in the null space of the task.
-// The damping follows a Levenberg-Marquardt schedule (starts at options.damping, shrinks while
-// steps lower the error, grows when they do not); when the seed does not converge, a fixed set
-// of restart seeds spread over the joint ranges is tried and the best result kept (position
-// first, then direction); `iterations` counts all of them. Deterministic.
+// Global IK for a tip position and, when given, the tarsus direction. A seed that already solves
+// the task is returned as it is. Otherwise the closed-form solutions from the leg's geometry
+// (coxa and coxat put the leg's plane through the target and the direction, the planar
+// femur-tibia pair knee up or down, the tarsus along the direction; for a position alone, a
+// few tarsus directions in the plane nearest the seed's, then in the upright one) that are
+// within the limits are tried nearest the seed first, each polished by a few damped least
+// squares steps.
+// When none converges (or options.analytic_seed is off): damped least squares from the seed,
+// with joint-limit avoidance in the null space of the task and a Levenberg-Marquardt damping
+// schedule (starts at options.damping, shrinks while steps lower the error, grows when they do
+// not), then from a fixed set of restart seeds spread over the joint ranges, the best result
+// kept (position first, then direction); `iterations` counts the descents' steps. Deterministic.
 // Outside the workspace it returns the closest configuration it found (never throws) and
-// reports the error: the trajectory's behaviour is followed as closely as the leg can.
+// reports the error: the trajectory's behaviour is followed as closely as the leg can (to plan
+// within the leg's reach, use NearestReachable, whose answer does not depend on a seed).
 IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& seed,
                  const IkOptions& options = IkOptions());
@@ -97,6 +109,35 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
 IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& previous,
                  int iterations = 8, double damping = 0.02);
+
+// Where a leg's tip can get to, closest to a point: for planning a trajectory that stays within
+// the leg's reach (the paper's rule: beyond it, follow the behaviour as closely as the leg can).
+struct ReachOptions {
+  double limit_margin_rad = 0.06;  // radian: every joint stays this far inside its limits
+  double tolerance_m = 1e-4;       // metre: a target this close to the workspace is reachable
+};
+
+struct ReachResult {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // the target itself when reachable, else
+                                                    // the closest point of the workspace
+  LegVector q = LegVector::Zero();  // a configuration within the margins that puts the tip there
+  double distance_m = 0;            // metre: from the target to the workspace
+  bool reachable = false;           // distance_m under options.tolerance_m
+  bool direction_reached = false;   // q also points the tarsus along the preferred direction
+};
+
+// The point of the leg's workspace closest to target, the workspace being where the tip gets
+// with every joint at least options.limit_margin_rad inside its limits. A reachable target is
+// its own answer; otherwise the answer is the minimum of the tip's distance to the target over
+// that joint box, taken over descents from a fixed set of starts (closed-form guesses from the
+// target, a grid over the joint ranges), the first of equally close ends kept. The point
+// depends on the target, the chain and the options only: not on a seed, on the preferred
+// direction, or on which local minimum another solver stops in. For a reachable target, q
+// points the tarsus along preferred_direction (for example straight down; null for no
+// preference) when SolveIk finds a way to, within the margins. Deterministic; never throws.
+ReachResult NearestReachable(const LegChain& chain, const Eigen::Vector3d& target,
+                             const Eigen::Vector3d* preferred_direction,
+                             const ReachOptions& options = ReachOptions());
 
 // The robot's six legs in OpenSHC order (AR BR CR CL BL AL), from a URDF file.
 class RobotKinematics {
