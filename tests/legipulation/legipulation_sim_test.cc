@@ -362,6 +362,25 @@ TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
 }
 
 // The monitor alone: absolute readings, a threshold per joint of a leg, only the watched legs.
+TEST(ChooseLegs, TheObstaclesSideThenTheOtherFrontLegWhenOneIsOut) {
+  auto behaviours = scenario::LoadBehaviours(test::Source("models/behaviours.yaml"));
+  const auto& push = behaviours.at("push_aside");
+  const int al = 5, ar = 0;
+  legipulation::ObstacleView right = BoxView(-0.2), left = BoxView(-0.2);
+  left.center_m.y() = 0.03;  // the box's centre left of the middle
+  EXPECT_EQ(legipulation::ChooseLegs("auto", push, right), std::vector<int>{al});
+  EXPECT_EQ(legipulation::ChooseLegs("auto", push, left), std::vector<int>{ar});
+  std::array<bool, 6> al_out{};
+  al_out[al] = true;
+  EXPECT_EQ(legipulation::ChooseLegs("auto", push, right, al_out), std::vector<int>{ar});
+  EXPECT_EQ(legipulation::ChooseLegs("auto", push, left, al_out), std::vector<int>{ar});
+  EXPECT_TRUE(legipulation::ChooseLegs("AL", push, right, al_out).empty());
+  EXPECT_TRUE(legipulation::ChooseLegs("both", push, right, al_out).empty());
+  std::array<bool, 6> both_out = al_out;
+  both_out[ar] = true;
+  EXPECT_TRUE(legipulation::ChooseLegs("auto", push, right, both_out).empty());
+}
+
 TEST(OverloadMonitor, PerJointThresholdsOnWatchedLegsOnly) {
   legipulation::OverloadMonitor m({3200, 1000, 3200, 3200, 3200});
   std::array<double, 30> e{};
