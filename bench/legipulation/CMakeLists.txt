@@ -1,0 +1,1 @@
+legi_add_bench(leg_plan_bench SOURCES leg_plan_bench.cc LIBS legi_legipulation legi_kinematics legi_scenario)
