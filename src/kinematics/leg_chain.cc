@@ -46,7 +46,10 @@ LegFrames LegChain::Frames(const LegVector& q) const {
 }
 
 Eigen::Matrix<double, 6, kLegJoints> LegChain::Jacobian(const LegVector& q) const {
-  LegFrames f = Frames(q);
+  return Jacobian(Frames(q));
+}
+
+Eigen::Matrix<double, 6, kLegJoints> LegChain::Jacobian(const LegFrames& f) const {
   Eigen::Matrix<double, 6, kLegJoints> jac;
   Eigen::Vector3d tip = f.tip.translation();
   for (int i = 0; i < kLegJoints; ++i) {

@@ -51,12 +51,13 @@ LegVector Closest(const LegChain& chain, const Eigen::Vector3d& target, LegVecto
   const double kMaxStep = 0.3;                      // radian, per iteration and joint
   const double lambda_min = 1e-5, lambda_max = 10;  // metre: damping
   q = chain.Clamp(q);
-  Eigen::Vector3d e = target - chain.TipPose(q).translation();
+  LegFrames frames = chain.Frames(q);  // of q, kept from the step that got there
+  Eigen::Vector3d e = target - frames.tip.translation();
   double cost = e.squaredNorm();
   double lambda = 0.02;
   for (int it = 0; it < kIterations; ++it) {
     // the descent direction, with the joints held at their limits taken out
-    Mat35 j = chain.Jacobian(q).topRows<3>();
+    Mat35 j = chain.Jacobian(frames).topRows<3>();
     LegVector g = j.transpose() * e;
     for (int i = 0; i < kLegJoints; ++i) {
       if ((q[i] <= lo[i] && g[i] < 0) || (q[i] >= hi[i] && g[i] > 0)) j.col(i).setZero();
@@ -70,10 +71,12 @@ LegVector Closest(const LegChain& chain, const Eigen::Vector3d& target, LegVecto
     if (m < 1e-12) break;
     if (m > kMaxStep) dq *= kMaxStep / m;
     LegVector qn = chain.Clamp(q + dq);
-    Eigen::Vector3d en = target - chain.TipPose(qn).translation();
+    LegFrames fn = chain.Frames(qn);
+    Eigen::Vector3d en = target - fn.tip.translation();
     if (en.squaredNorm() < cost) {
       double moved = (qn - q).cwiseAbs().maxCoeff();
       q = qn;
+      frames = fn;
       e = en;
       cost = en.squaredNorm();
       lambda = std::max(lambda_min, 0.5 * lambda);

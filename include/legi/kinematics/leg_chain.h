@@ -47,6 +47,8 @@ class LegChain {
 
   // 6 x 5 geometric Jacobian of the tip (linear rows first) in the body frame
   Eigen::Matrix<double, 6, kLegJoints> Jacobian(const LegVector& q) const;
+  // the same from frames already computed (Frames(q))
+  Eigen::Matrix<double, 6, kLegJoints> Jacobian(const LegFrames& frames) const;
 
   LegVector Lower() const;
   LegVector Upper() const;
