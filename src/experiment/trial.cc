@@ -504,7 +504,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       ScoreInput in;
       in.any_shutdown = sim.servos().any_overload_shutdown();
       in.fault_abort = last_fault_abort;
-      in.fell = Torso(sim).tilt_deg > kTiltFellDeg || Torso(sim).z < 0.5 * start.z;
+      in.fell = max_tilt > kTiltFellDeg || Torso(sim).z < 0.5 * start.z;  // as the final score
       in.overload_abort = r.overload_triggered && r.leg_at_stance;
       in.obstacle_at_start = obstacle_at_start;
       in.obstacle_at_end = obstacles_in(r.corridor, &poses) >= 0;
