@@ -30,6 +30,23 @@ pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# sanitizers for every target of the project (not for MuJoCo, PCL and the other libraries it
+# links): -DLEGI_SANITIZE=address,undefined (tools/sanitize.sh). Undefined behaviour aborts, so
+# that a test that hits it fails; tests/CMakeLists.txt gives the tests the sanitizers' options
+set(LEGI_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined (empty: none)")
+if(LEGI_SANITIZE)
+  add_compile_options(-fsanitize=${LEGI_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${LEGI_SANITIZE})
+  if(LEGI_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+  if(LEGI_SANITIZE MATCHES "address")
+    # under ASan Eigen stops trusting malloc's alignment and pads its blocks; PCL's libraries
+    # (no ASan) do not, and a cloud PCL allocates is freed here: Eigen must allocate as they do
+    add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
+endif()
+
 # where models/ and scenarios/ live unless LEGI_ROOT says otherwise at run time
 set(LEGI_DEFAULT_ROOT "${PROJECT_SOURCE_DIR}")
 

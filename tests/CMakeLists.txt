@@ -1,6 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Under LEGI_SANITIZE every test runs with the sanitizers' options and the suppressions of
+# third-party leaks in tools/sanitizers/lsan.supp (CTest's ENVIRONMENT; the CLI that the tests
+# start inherits it). tools/sanitize.sh builds and runs that suite.
+set(LEGI_TEST_ENVIRONMENT "")
+if(LEGI_SANITIZE)
+  set(supp ${PROJECT_SOURCE_DIR}/tools/sanitizers)
+  set(LEGI_TEST_ENVIRONMENT
+      "ASAN_OPTIONS=detect_leaks=1:check_initialization_order=1:strict_init_order=1"
+      "LSAN_OPTIONS=suppressions=${supp}/lsan.supp:print_suppressions=0"
+      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
 # legi_add_test(NAME source... LIBS lib...): one GoogleTest binary, registered with CTest as
 # "<folder>/<Suite>.<Test>" so that `ctest -R <folder>/` runs one module's tests.
 # Tests find the project's data (models, scenarios, tests/data) through LEGI_SOURCE_DIR.
@@ -14,6 +26,13 @@ function(legi_add_test name)
   get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${folder}/"
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(LEGI_TEST_ENVIRONMENT)
+    # set after discovery (gtest_discover_tests' PROPERTIES cannot carry a list)
+    set(env_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_environment.cmake)
+    file(WRITE ${env_file} "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} "
+                           "PROPERTIES ENVIRONMENT \"${LEGI_TEST_ENVIRONMENT}\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${env_file})
+  endif()
 endfunction()
 
 foreach(dir scenario kinematics sim control experiment batch cli trajectory perception sensor legipulation

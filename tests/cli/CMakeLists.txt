@@ -1,2 +1,16 @@
 legi_add_test(cli_test SOURCES cli_test.cc LIBS legi_batch nlohmann_json::nlohmann_json)
 add_dependencies(cli_test legipulate)
+
+# label "long": the two tests that run a dozen whole trials through `batch` (1-2 min here, over
+# 10 min each under the sanitizers). tools/sanitize.sh leaves them out (ctest -LE long); the
+# other batch tests (baseline, JUnit) still run the batch code under the sanitizers.
+set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/cli_test_labels.cmake)
+file(WRITE ${labels_file} [=[
+foreach(t "cli/Cli.BatchIsTheSameWithOneOrTwoJobs" "cli/Cli.ShardsAndResumeAddUpToTheWholeBatch")
+  list(FIND cli_test_TESTS ${t} at)
+  if(at GREATER -1)
+    set_tests_properties(${t} PROPERTIES LABELS long)
+  endif()
+endforeach()
+]=])
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
