@@ -68,12 +68,7 @@ CameraParams LoadCameraParams(const std::string& path) {
 }
 
 CameraParams ParseCameraParams(const std::string& yaml_text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(file, "line " + std::to_string(e.mark.line + 1), e.msg);
-  }
+  YAML::Node root = ParseYaml(yaml_text, file);
   if (root.IsNull()) return CameraParams{};
   MapReader r(root, file, "");
   if (!r.Has("camera")) return CameraParams{};

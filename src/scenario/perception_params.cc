@@ -116,12 +116,7 @@ void ReadPerceptionParams(const YAML::Node& node, const std::string& file,
 }
 
 PerceptionParams ParsePerceptionParams(const std::string& yaml_text, const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(file, "line " + std::to_string(e.mark.line + 1), e.msg);
-  }
+  YAML::Node root = ParseYaml(yaml_text, file);
   PerceptionParams params;
   if (root.IsNull()) return params;
   if (!root.IsMap()) throw InputError(file, "(top level)", "must be a mapping");

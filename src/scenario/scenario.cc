@@ -89,8 +89,10 @@ const std::vector<std::string>& Outcomes() {
   return kOutcomes;
 }
 
-Scenario LoadScenario(const std::string& path) {
-  YAML::Node root = LoadYamlFile(path);
+Scenario LoadScenario(const std::string& path) { return ParseScenario(ReadTextFile(path), path); }
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
+  YAML::Node root = ParseYaml(yaml_text, path);
   MapReader r(root, path, "");
   Scenario s;
   s.file = path;

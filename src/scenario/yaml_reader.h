@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,14 +16,29 @@
 
 namespace legi::scenario {
 
+// The whole of a text file; a missing or unreadable file is an InputError naming it.
+inline std::string ReadTextFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) throw InputError(path, "", "cannot be opened");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(path, "", "cannot be read");
+  return text;
+}
+
+// Parses YAML text; a syntax error is an InputError naming `file` and the line.
+inline YAML::Node ParseYaml(const std::string& text, const std::string& file) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(file, "line " + std::to_string(e.mark.line + 1), e.msg);
+  }
+}
+
 // Loads a YAML file; a missing file or a syntax error is an InputError naming the file.
 inline YAML::Node LoadYamlFile(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "no such file");
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, "line " + std::to_string(e.mark.line + 1), e.msg);
-  }
+  return ParseYaml(ReadTextFile(path), path);
 }
 
 constexpr double kMm = 1e-3;           // metre per millimetre

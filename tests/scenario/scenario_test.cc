@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "legi/common/error.h"
 #include "legi/scenario/robot_config.h"
@@ -139,6 +140,35 @@ TEST(ScenarioFiles, EveryShippedScenarioParses) {
     Scenario s = LoadScenario(f);
     EXPECT_FALSE(s.name.empty());
     EXPECT_EQ(std::filesystem::path(f).stem().string(), s.name) << "file named after scenario";
+  }
+}
+
+TEST(ScenarioText, ParsesAsItsFileAndNamesTheGivenFile) {
+  for (const auto& f : ScenarioFiles(test::Source("scenarios"))) {
+    SCOPED_TRACE(f);
+    std::ifstream in(f);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    Scenario a = LoadScenario(f), b = ParseScenario(text, f);
+    EXPECT_EQ(a.file, b.file);
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.trials, b.trials);
+    EXPECT_EQ(a.surface, b.surface);
+    EXPECT_EQ(a.behaviour, b.behaviour);
+    EXPECT_EQ(a.expect.outcome, b.expect.outcome);
+    ASSERT_EQ(a.objects.size(), b.objects.size());
+    for (size_t i = 0; i < a.objects.size(); ++i) {
+      EXPECT_EQ(a.objects[i].size_m, b.objects[i].size_m);
+      EXPECT_EQ(a.objects[i].x_m, b.objects[i].x_m);
+      EXPECT_EQ(a.objects[i].mass_kg, b.objects[i].mass_kg);
+    }
+  }
+  try {
+    ParseScenario("name: t\ncolour: red\n", "text.yaml");
+    FAIL() << "accepted an unknown key";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "text.yaml");
+    EXPECT_EQ(e.key(), "colour");
   }
 }
 

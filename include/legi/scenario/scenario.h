@@ -76,6 +76,9 @@ const std::vector<std::string>& Outcomes();
 // Reads and validates a scenario file. Throws legi::InputError.
 Scenario LoadScenario(const std::string& path);
 
+// The same from the file's text; `file` names it in errors and becomes Scenario::file.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& file);
+
 // All *.yaml under a directory (sorted, recursive) or the file itself.
 std::vector<std::string> ScenarioFiles(const std::string& file_or_dir);
 
