@@ -13,7 +13,7 @@ std::map<std::string, BehaviourSpec> LoadBehaviours(const std::string& path) {
   std::map<std::string, BehaviourSpec> out;
   for (const auto& kv : all) {
     BehaviourSpec b;
-    b.name = kv.first.as<std::string>();
+    b.name = all_reader.KeyName(kv.first);
     all_reader.Has(b.name);
     MapReader r(kv.second, path, "behaviours." + b.name);
     b.description = r.Get<std::string>("description", "a string", "");
@@ -28,7 +28,7 @@ std::map<std::string, BehaviourSpec> LoadBehaviours(const std::string& path) {
     YAML::Node points = r.Node("points");
     MapReader pr(points, path, r.Key("points"));
     for (const auto& pk : points) {
-      std::string name = pk.first.as<std::string>();
+      std::string name = pr.KeyName(pk.first);
       pr.Has(name);
       MapReader p(pk.second, path, pr.Key(name));
       PointSpec ps;

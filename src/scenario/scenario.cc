@@ -97,8 +97,11 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   Scenario s;
   s.file = path;
   s.name = r.Get<std::string>("name", "a string");
-  if (s.name.empty() || s.name.find_first_of("/\\ \t") != std::string::npos) {
-    r.Fail("name", "must be a non-empty word without spaces or slashes");
+  // it names result folders and CSV rows
+  if (s.name.empty() || s.name.find_first_of("/\\ ") != std::string::npos ||
+      std::any_of(s.name.begin(), s.name.end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+    r.Fail("name", "must be a non-empty word without spaces, slashes or control characters");
   }
   s.description = r.Get<std::string>("description", "a string", "");
   int64_t seed = r.Get<int64_t>("seed", "an integer", 1);
@@ -123,7 +126,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
       std::string key = "objects[" + std::to_string(i) + "]";
       s.objects.push_back(ReadObject(objs[i], path, key));
       if (!names.insert(s.objects.back().name).second) {
-        r.Fail(key + ".name", "'" + s.objects.back().name + "' is used twice");
+        r.Fail(key + ".name", "'" + Shown(s.objects.back().name) + "' is used twice");
       }
     }
   }
@@ -199,7 +202,7 @@ std::map<std::string, Surface> LoadSurfaces(const std::string& path) {
   MapReader all(top.Node("surfaces"), path, "surfaces");
   std::map<std::string, Surface> out;
   for (const auto& kv : top.Node("surfaces")) {
-    std::string name = kv.first.as<std::string>();
+    std::string name = all.KeyName(kv.first);
     all.Has(name);
     MapReader r(kv.second, path, "surfaces." + name);
     Surface s;

@@ -41,6 +41,11 @@ inline YAML::Node LoadYamlFile(const std::string& path) {
   return ParseYaml(ReadTextFile(path), path);
 }
 
+// text of the file as quoted in a message: at most 40 characters
+inline std::string Shown(const std::string& text) {
+  return text.size() <= 40 ? text : text.substr(0, 37) + "...";
+}
+
 constexpr double kMm = 1e-3;           // metre per millimetre
 constexpr double kDeg = M_PI / 180.0;  // radian per degree
 
@@ -76,10 +81,18 @@ class MapReader {
 
   std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
+  // the name of one of this map's keys; a list or a mapping as a key is an error
+  std::string KeyName(const YAML::Node& key) const {
+    if (!key.IsScalar() && !key.IsNull()) {
+      Fail(path_.empty() ? "(top level)" : path_, "a key must be a name, not a list or mapping");
+    }
+    return key.as<std::string>();
+  }
+
   void Finish() {
     for (const auto& kv : node_) {
-      std::string key = kv.first.as<std::string>();
-      if (!seen_.count(key)) Fail(Key(key), "unknown key");
+      std::string key = KeyName(kv.first);
+      if (!seen_.count(key)) Fail(Key(Shown(key)), "unknown key");
     }
   }
 
@@ -93,7 +106,7 @@ class MapReader {
     try {
       return n.as<T>();
     } catch (const YAML::Exception&) {
-      Fail(key, std::string("expected ") + type_name + ", got '" + n.Scalar() + "'");
+      Fail(key, std::string("expected ") + type_name + ", got '" + Shown(n.Scalar()) + "'");
     }
   }
 
@@ -139,7 +152,7 @@ std::string OneOf(const MapReader& r, const std::string& key, const std::string&
   if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : " | ") + std::string(a);
-  r.Fail(key, "'" + v + "' is not one of " + list);
+  r.Fail(key, "'" + Shown(v) + "' is not one of " + list);
 }
 
 }  // namespace legi::scenario

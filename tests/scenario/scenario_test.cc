@@ -172,6 +172,38 @@ TEST(ScenarioText, ParsesAsItsFileAndNamesTheGivenFile) {
   }
 }
 
+// found by fuzz/scenario_fuzz.cc: a list as a key threw yaml-cpp's own exception (exit code 1,
+// not 2), and a control character in the text broke the error's one line
+TEST(ScenarioText, KeysThatAreNotNamesAndControlCharactersAreCleanErrors) {
+  try {
+    ParseScenario("name: t\nrobot: {x_mm: 1, [a, b]: 2}\n", "s.yaml");
+    FAIL() << "accepted a list as a key";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "robot");
+    EXPECT_NE(std::string(e.what()).find("a key must be a name"), std::string::npos) << e.what();
+  }
+  try {
+    ParseScenario("name: \"a\\nb\"\n", "s.yaml");
+    FAIL() << "accepted a name with a newline (it names result folders and CSV rows)";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "name");
+  }
+  try {
+    ParseScenario("name: t\nleg: \"x\\ny\"\n", "s.yaml");
+    FAIL() << "accepted a bad leg";
+  } catch (const InputError& e) {
+    std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    EXPECT_NE(what.find("'x\\ny' is not one of"), std::string::npos) << what;
+  }
+  try {
+    ParseScenario("name: t\nseed: " + std::string(200, '7') + "\n", "s.yaml");
+    FAIL() << "accepted a 200-digit seed";
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 120u) << "the value is cut short in the message";
+  }
+}
+
 TEST(Surfaces, ShippedFileOrdersFrictionAsThePaper) {
   auto s = LoadSurfaces(test::Source("models/surfaces.yaml"));
   ASSERT_TRUE(s.count("carpet") && s.count("concrete") && s.count("marble"));
