@@ -1,12 +1,19 @@
 // .pcd reading and writing through PCL's io module.
 #include <pcl/common/io.h>
 #include <pcl/console/print.h>
-#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <set>
+#include <sstream>
+#include <vector>
 
 #include "legi/common/error.h"
 #include "legi/perception/cloud.h"
@@ -26,6 +33,311 @@ class QuietPcl {
   pcl::console::VERBOSITY_LEVEL level_;
 };
 
+// The header of a .pcd file (PCL's "PCD file format"), read and checked before PCL reads the
+// file: PCL 1.13's reader trusts its header. On malformed ones (found by fuzz/pcd_fuzz.cc) it
+// wrote outside its buffers, read past the data, or allocated the memory a header claims before
+// reading any data. What passes here is consistent, and its data fits in the file.
+struct PcdHeader {
+  std::vector<std::string> fields;
+  std::vector<uint64_t> sizes;   // byte, per value
+  std::vector<char> types;       // I, U or F
+  std::vector<uint64_t> counts;  // values per field
+  uint64_t width = 0, height = 0, points = 0;
+  std::string data;              // ascii | binary | binary_compressed
+};
+
+constexpr uint64_t kMaxCount = 1u << 20;         // values in one field (PCL's are below 1000)
+constexpr uint64_t kMaxPointBytes = 1u << 24;    // byte, one point
+constexpr uint64_t kMaxLzfRatio = 100;           // LZF expands at most 264 bytes from 3
+constexpr size_t kMaxHeaderBytes = 1u << 20;     // byte, before the DATA line
+
+// a whole token as a non-negative integer no larger than `max`
+bool ParseCount(const std::string& token, uint64_t max, uint64_t* out) {
+  if (token.empty() || token.size() > 20) return false;
+  uint64_t v = 0;
+  for (char c : token) {
+    if (c < '0' || c > '9') return false;
+    uint64_t digit = static_cast<uint64_t>(c - '0');
+    if (v > (max - digit) / 10) return false;
+    v = v * 10 + digit;
+  }
+  *out = v;
+  return true;
+}
+
+// the words of a line, split as PCL's reader splits them with operator>>
+std::vector<std::string> Words(const std::string& line) {
+  std::vector<std::string> out;
+  std::istringstream words(line);
+  words.imbue(std::locale::classic());
+  for (std::string w; words >> w;) out.push_back(w);
+  return out;
+}
+
+PcdHeader ReadPcdHeader(const std::string& path) {
+  // the file's size and its first bytes, where the header must be
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  if (ec || !in) throw InputError(path, "", "cannot be opened");
+  std::string head(static_cast<size_t>(std::min<uint64_t>(file_bytes, kMaxHeaderBytes + 8)), '\0');
+  if (!in.read(head.data(), static_cast<std::streamsize>(head.size()))) {
+    throw InputError(path, "", "cannot be read");
+  }
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw InputError(path, key, what);
+  };
+
+  // line by line up to DATA
+  PcdHeader h;
+  bool has_width = false, has_height = false, has_points = false, has_data = false;
+  std::set<std::string> seen;
+  size_t at = 0;  // where the next line starts
+  int line_no = 0;
+  while (!has_data) {
+    if (at >= head.size() || at > kMaxHeaderBytes) {
+      fail("", at > kMaxHeaderBytes ? "not a .pcd file (no DATA line in its first MiB)"
+                                    : "not a .pcd file (no DATA line)");
+    }
+    size_t end = head.find('\n', at);
+    if (end == std::string::npos) end = head.size();
+    std::string line = head.substr(at, end - at);
+    at = std::min(end + 1, head.size());
+    ++line_no;
+
+    // a keyword and its values; empty lines and comments are skipped (as PCL does; a line of
+    // only spaces ends PCL's header), other lines are plain text (PCL splits them two ways)
+    if (line.empty()) continue;
+    std::vector<std::string> tokens = Words(line);
+    if (tokens.empty()) fail("line " + std::to_string(line_no), "a line of only spaces");
+    if (tokens[0][0] == '#') continue;
+    if (std::any_of(line.begin(), line.end(), [](char c) {
+          return !(c == ' ' || c == '\t' || c == '\r' || (c >= 0x21 && c <= 0x7e));
+        })) {
+      fail("line " + std::to_string(line_no), "control or non-ASCII characters in the header");
+    }
+    std::string key = tokens[0] == "COLUMNS" ? "FIELDS" : tokens[0];
+    std::vector<std::string> values(tokens.begin() + 1, tokens.end());
+    const std::string where = "line " + std::to_string(line_no) + " " + key;
+    static const std::set<std::string> kKeys = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT",
+                                                "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (!kKeys.count(key)) {
+      fail("line " + std::to_string(line_no),
+           "not a .pcd header line ('" + (key.size() <= 20 ? key : key.substr(0, 17) + "...") +
+               "')");
+    }
+    if (!seen.insert(key).second) fail(where, "given twice");
+
+    // FIELDS, then SIZE, TYPE and COUNT with one value per field
+    auto per_field = [&]() {
+      if (h.fields.empty()) fail(where, "comes before FIELDS");
+      if (values.size() != h.fields.size()) {
+        fail(where, std::to_string(values.size()) + " values for " +
+                        std::to_string(h.fields.size()) + " FIELDS");
+      }
+    };
+    if (key == "FIELDS") {
+      if (values.empty()) fail(where, "names no field");
+      h.fields = values;
+    } else if (key == "SIZE") {
+      per_field();
+      for (const std::string& v : values) {
+        uint64_t size = 0;
+        if (!ParseCount(v, 8, &size) || (size != 1 && size != 2 && size != 4 && size != 8)) {
+          fail(where, "a size is 1, 2, 4 or 8 bytes, got '" + v.substr(0, 20) + "'");
+        }
+        h.sizes.push_back(size);
+      }
+    } else if (key == "TYPE") {
+      per_field();
+      if (h.sizes.empty()) fail(where, "comes before SIZE");
+      for (size_t i = 0; i < values.size(); ++i) {
+        char t = values[i].size() == 1 ? values[i][0] : '?';
+        uint64_t size = h.sizes[i];
+        // what PCL 1.13 reads: I and U of 1, 2 or 4 bytes, F of 4 or 8
+        bool ok = ((t == 'I' || t == 'U') && size <= 4) || (t == 'F' && size >= 4);
+        if (!ok) {
+          fail(where, "field " + h.fields[i].substr(0, 20) + ": no type '" +
+                          values[i].substr(0, 20) + "' of " + std::to_string(size) +
+                          " bytes (I or U of 1, 2, 4; F of 4, 8)");
+        }
+        h.types.push_back(t);
+      }
+    } else if (key == "COUNT") {
+      per_field();
+      if (h.types.empty()) fail(where, "comes before TYPE");
+      for (const std::string& v : values) {
+        uint64_t count = 0;
+        if (!ParseCount(v, kMaxCount, &count) || count == 0) {
+          fail(where, "a count is a whole number from 1 to " + std::to_string(kMaxCount) +
+                          ", got '" + v.substr(0, 20) + "'");
+        }
+        h.counts.push_back(count);
+      }
+    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+      uint64_t v = 0;
+      if (values.size() != 1 || !ParseCount(values[0], std::numeric_limits<int32_t>::max(), &v)) {
+        fail(where, "expected one whole number below 2^31");
+      }
+      (key == "WIDTH" ? h.width : key == "HEIGHT" ? h.height : h.points) = v;
+      (key == "WIDTH" ? has_width : key == "HEIGHT" ? has_height : has_points) = true;
+    } else if (key == "VIEWPOINT") {
+      bool numbers = values.size() == 7;
+      for (const std::string& v : values) {
+        char* end = nullptr;
+        double d = std::strtod(v.c_str(), &end);
+        numbers = numbers && end == v.c_str() + v.size() && std::isfinite(d);
+      }
+      if (!numbers) fail(where, "expected 7 numbers (tx ty tz qw qx qy qz)");
+    } else if (key == "DATA") {
+      if (values.size() != 1 ||
+          (values[0] != "ascii" && values[0] != "binary" && values[0] != "binary_compressed")) {
+        fail(where, "expected ascii, binary or binary_compressed");
+      }
+      h.data = values[0];
+      has_data = true;
+    }
+  }
+  if (at > kMaxHeaderBytes) fail("DATA", "not a .pcd file (a header longer than 1 MiB)");
+
+  // PCL reads on after DATA while lines look like header lines: the data must not
+  for (size_t next = at; next < head.size();) {
+    size_t end = std::min(head.find('\n', next), head.size());
+    std::string line = head.substr(next, end - next);
+    next = end + 1;
+    if (line.empty()) continue;
+    std::vector<std::string> tokens = Words(line);
+    const std::string first = tokens.empty() ? "" : tokens[0];
+    if (first.rfind('#', 0) == 0) continue;
+    static const char* kPrefixes[] = {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT",
+                                      "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    for (const char* prefix : kPrefixes) {
+      if (first.rfind(prefix, 0) == 0) {
+        fail("DATA", "the data starts with more header lines ('" + first.substr(0, 20) + "')");
+      }
+    }
+    break;
+  }
+  if (h.sizes.empty()) fail("SIZE", "missing (required)");
+  if (h.types.empty()) fail("TYPE", "missing (required)");
+  if (h.counts.empty()) h.counts.assign(h.fields.size(), 1);
+  for (const char* axis : {"x", "y", "z"}) {
+    if (std::find(h.fields.begin(), h.fields.end(), axis) == h.fields.end()) {
+      fail(axis, "the .pcd file has no such field");
+    }
+  }
+  if (!has_points) fail("POINTS", "missing (required)");
+
+  // width x height points (PCL's rules for old headers: no HEIGHT is one row, nor WIDTH either)
+  if (!has_height) h.height = 1;
+  if (!has_width) {
+    if (has_height) fail("WIDTH", "missing, with HEIGHT given");
+    h.width = h.points;
+  }
+  if (h.points == 0) fail("POINTS", "the .pcd file holds no points");
+  if (h.width * h.height != h.points) {
+    fail("POINTS", std::to_string(h.points) + " points, but WIDTH x HEIGHT is " +
+                       std::to_string(h.width) + " x " + std::to_string(h.height));
+  }
+
+  // the data fits in the file
+  uint64_t point_bytes = 0;
+  for (size_t i = 0; i < h.fields.size(); ++i) point_bytes += h.sizes[i] * h.counts[i];
+  if (point_bytes > kMaxPointBytes) fail("COUNT", "a point of more than 16 MiB");
+  const uint64_t rest = file_bytes - at;  // byte, the data
+  if (h.data == "binary") {
+    if (h.points > rest / point_bytes) {
+      fail("DATA", "binary data of " + std::to_string(rest) + " bytes is shorter than " +
+                       std::to_string(h.points) + " points of " + std::to_string(point_bytes) +
+                       " bytes");
+    }
+  } else if (h.data == "binary_compressed") {
+    // the compressed block: its size and the size it decompresses to, then the LZF bytes
+    uint32_t sizes[2] = {0, 0};
+    if (rest < sizeof sizes) fail("DATA", "binary_compressed data without its sizes");
+    std::memcpy(sizes, head.data() + at, sizeof sizes);  // head holds 8 bytes past the header
+    const uint64_t packed = sizes[0], unpacked = sizes[1];
+    if (packed > rest - sizeof sizes) {
+      fail("DATA", "compressed data of " + std::to_string(packed) + " bytes, but only " +
+                       std::to_string(rest - sizeof sizes) + " in the file");
+    }
+    if (h.points > std::numeric_limits<uint32_t>::max() / point_bytes ||
+        unpacked != h.points * point_bytes) {
+      fail("DATA", "compressed data unpacks to " + std::to_string(unpacked) + " bytes, not " +
+                       std::to_string(h.points) + " points of " + std::to_string(point_bytes) +
+                       " bytes");
+    }
+    if (unpacked / kMaxLzfRatio > packed) {
+      fail("DATA", "compressed data of " + std::to_string(packed) + " bytes cannot unpack to " +
+                       std::to_string(unpacked));
+    }
+  } else {
+    // ascii: every value takes a character and a separator at least
+    uint64_t per_point = 0;
+    for (uint64_t c : h.counts) per_point += c;
+    if (h.points > (rest + 1) / 2 / per_point) {
+      fail("DATA", "ascii data of " + std::to_string(rest) + " bytes cannot hold " +
+                       std::to_string(h.points) + " points of " + std::to_string(per_point) +
+                       " values");
+    }
+  }
+  return h;
+}
+
+// x, y and z of every point of the blob PCL's reader filled, organization and holes kept. Each
+// must be one float (float64 is narrowed) inside the point, and the data as long as the header
+// says: PCL's own conversion trusts the header's offsets (it read past the data on malformed
+// SIZE lines) and leaves a field of another type at 0 with only a warning.
+Cloud CloudFromBlob(const pcl::PCLPointCloud2& blob, const std::string& path) {
+  // the fields' places in a point
+  const size_t step = blob.point_step;
+  size_t offset[3];
+  bool f64[3];
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    int i = pcl::getFieldIndex(blob, names[k]);
+    if (i < 0) throw InputError(path, names[k], "the .pcd file has no such field");
+    const pcl::PCLPointField& f = blob.fields[i];
+    if ((f.datatype != pcl::PCLPointField::FLOAT32 && f.datatype != pcl::PCLPointField::FLOAT64) ||
+        f.count != 1) {
+      throw InputError(path, names[k], "must be one float (TYPE F, SIZE 4 or 8, COUNT 1)");
+    }
+    f64[k] = f.datatype == pcl::PCLPointField::FLOAT64;
+    offset[k] = f.offset;
+    if (offset[k] + (f64[k] ? 8 : 4) > step) {
+      throw InputError(path, names[k], "lies outside the point: SIZE and COUNT do not add up");
+    }
+  }
+
+  // as many points as the header says, all in the data
+  const size_t n = static_cast<size_t>(blob.width) * blob.height;
+  if (n == 0) throw InputError(path, "", "the .pcd file holds no points");
+  if (blob.width > static_cast<uint32_t>(std::numeric_limits<int>::max()) ||
+      blob.height > static_cast<uint32_t>(std::numeric_limits<int>::max()) ||
+      blob.data.size() / step < n) {
+    throw InputError(path, "", "the .pcd file holds less data than its header says");
+  }
+
+  // copy
+  Cloud cloud;
+  cloud.width = static_cast<int>(blob.width);
+  cloud.height = static_cast<int>(blob.height);
+  cloud.points.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t* point = blob.data.data() + i * step;
+    for (int k = 0; k < 3; ++k) {
+      if (f64[k]) {
+        double v;
+        std::memcpy(&v, point + offset[k], sizeof v);
+        cloud.points[i][k] = static_cast<float>(v);
+      } else {
+        std::memcpy(&cloud.points[i][k], point + offset[k], sizeof(float));
+      }
+    }
+  }
+  return cloud;
+}
+
 }  // namespace
 
 Cloud LoadPcd(const std::string& path) {
@@ -36,7 +348,8 @@ Cloud LoadPcd(const std::string& path) {
     QuietPcl quiet;
     pcl::PCDReader reader;
 
-    // the header first: PCL 1.13's read() crashes on some files that are not .pcd at all
+    // the header first, ours and PCL's: PCL 1.13's read() crashes on malformed headers
+    PcdHeader ours = ReadPcdHeader(path);
     Eigen::Vector4f origin;
     Eigen::Quaternionf orientation;
     int version = 0, data_type = -1;
@@ -51,8 +364,11 @@ Cloud LoadPcd(const std::string& path) {
     if (rc < 0 || header.fields.empty() || data_type < 0 || data_type > 2) {
       throw InputError(path, "", "not a .pcd file (no valid header)");
     }
-    if (static_cast<size_t>(header.width) * header.height == 0) {
-      throw InputError(path, "", "the .pcd file holds no points");
+    if (header.width != ours.width || header.height != ours.height ||
+        header.fields.size() != ours.fields.size() ||
+        data_type != (ours.data == "ascii" ? 0 : ours.data == "binary" ? 1 : 2)) {
+      throw InputError(path, "", "PCL reads this .pcd header otherwise (WIDTH, HEIGHT, FIELDS "
+                                 "or DATA)");
     }
 
     // then the data
@@ -64,23 +380,7 @@ Cloud LoadPcd(const std::string& path) {
     if (rc < 0) throw InputError(path, "", "not a readable .pcd file");
   }
 
-  // it must have x, y and z
-  for (const char* field : {"x", "y", "z"}) {
-    if (pcl::getFieldIndex(blob, field) < 0) {
-      throw InputError(path, field, "the .pcd file has no such field");
-    }
-  }
-  pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
-  pcl::fromPCLPointCloud2(blob, pcl_cloud);
-  if (pcl_cloud.empty()) throw InputError(path, "", "the .pcd file holds no points");
-
-  // copy, organization and holes kept
-  Cloud cloud;
-  cloud.width = static_cast<int>(pcl_cloud.width);
-  cloud.height = static_cast<int>(pcl_cloud.height);
-  cloud.points.reserve(pcl_cloud.size());
-  for (const pcl::PointXYZ& p : pcl_cloud.points) cloud.points.emplace_back(p.x, p.y, p.z);
-  return cloud;
+  return CloudFromBlob(blob, path);
 }
 
 void SavePcd(const Cloud& cloud, const std::string& path) {

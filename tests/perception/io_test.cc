@@ -75,6 +75,114 @@ TEST(Pcd, MissingOrMalformedFileIsAnInputErrorNamingIt) {
   std::filesystem::remove_all(dir);
 }
 
+// A malformed header class, as a change to a good ascii file, and the key its error names.
+struct BadPcd {
+  const char* what;
+  std::string from, to;
+  const char* key;
+};
+
+void PrintTo(const BadPcd& b, std::ostream* os) { *os << b.what; }
+
+class MalformedPcd : public ::testing::TestWithParam<BadPcd> {};
+
+// PCL 1.13 reads what follows a header it trusts: these classes (found or suggested by
+// fuzz/pcd_fuzz.cc) made it read or write outside its buffers or allocate gigabytes
+TEST_P(MalformedPcd, RejectedNamingTheKey) {
+  const BadPcd& b = GetParam();
+  std::string text =
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n"
+      "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n0 0 1\n1 0 1\n";
+  size_t at = text.find(b.from);
+  ASSERT_NE(at, std::string::npos) << b.from;
+  text.replace(at, b.from.size(), b.to);
+  std::string dir = TempDir("malformed");
+  std::string file = dir + "/bad.pcd";
+  std::ofstream(file, std::ios::binary) << text;
+  try {
+    LoadPcd(file);
+    ADD_FAILURE() << b.what << " was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), file);
+    EXPECT_NE(e.key().find(b.key), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line";
+  }
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Pcd, MalformedPcd,
+    ::testing::Values(
+        BadPcd{"fewer sizes than fields", "SIZE 4 4 4", "SIZE 4 4", "SIZE"},
+        BadPcd{"odd size", "SIZE 4 4 4", "SIZE 4 .1 4", "SIZE"},
+        BadPcd{"unknown type", "TYPE F F F", "TYPE F F X", "TYPE"},
+        BadPcd{"zero count", "COUNT 1 1 1", "COUNT 1 0 1", "COUNT"},
+        BadPcd{"huge count", "COUNT 1 1 1", "COUNT 1 1 99999999", "COUNT"},
+        BadPcd{"points not width x height", "POINTS 2", "POINTS 3", "POINTS"},
+        BadPcd{"negative width", "WIDTH 2", "WIDTH -2", "WIDTH"},
+        BadPcd{"unknown data", "DATA ascii", "DATA zip", "DATA"},
+        BadPcd{"binary data too short", "DATA ascii", "DATA binary", "DATA"},
+        BadPcd{"compressed without sizes", "DATA ascii\n0 0 1\n1 0 1\n",
+               "DATA binary_compressed\n\x01", "DATA"},
+        BadPcd{"ascii too short for its points",
+               "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2",
+               "WIDTH 20\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 20", "DATA"},
+        BadPcd{"header lines after DATA", "DATA ascii\n", "DATA ascii\nPOINTS 2000000000\n",
+               "DATA"},
+        BadPcd{"header line given twice", "HEIGHT 1\n", "HEIGHT 1\nHEIGHT 1\n", "HEIGHT"},
+        BadPcd{"control character", "FIELDS x y z", "FIELDS x y\x0b z", "line 3"},
+        BadPcd{"unknown header line", "VERSION 0.7", "VERSION 0.7\nCOLOUR red", "line 3"},
+        BadPcd{"no z", "FIELDS x y z", "FIELDS x y w", "z"},
+        BadPcd{"z not a float", "TYPE F F F", "TYPE F F U", "z"}),
+    [](const ::testing::TestParamInfo<BadPcd>& i) {
+      std::string n = i.param.what;
+      for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return n;
+    });
+
+TEST(Pcd, CompressedDataThatUnpacksToAnotherSizeIsRejected) {
+  // PCL resizes its buffer to the size the data claims, then copies every point into it
+  std::string dir = TempDir("unpacked");
+  std::string file = dir + "/lie.pcd";
+  std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary_compressed\n";
+  std::string raw(24, '\0');  // 2 points x 3 floats, all 0
+  std::string packed = std::string(1, static_cast<char>(23)) + raw;  // one LZF literal run
+  for (uint32_t unpacked : {24u, 12u}) {
+    uint32_t sizes[2] = {static_cast<uint32_t>(packed.size()), unpacked};
+    std::ofstream(file, std::ios::binary)
+        << head << std::string(reinterpret_cast<const char*>(sizes), sizeof sizes) << packed;
+    if (unpacked == 24) {
+      EXPECT_EQ(LoadPcd(file).size(), 2u);
+    } else {
+      try {
+        LoadPcd(file);
+        ADD_FAILURE() << "accepted 12 unpacked bytes for 24";
+      } catch (const InputError& e) {
+        EXPECT_EQ(e.key(), "DATA") << e.what();
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Pcd, DoubleCoordinatesAreRead) {
+  // PCL's own conversion left x, y and z of type F 8 at 0 with a warning
+  std::string dir = TempDir("double");
+  std::string file = dir + "/f8.pcd";
+  double xyz[2][3] = {{0.25, -0.5, 1.5}, {1.0, 2.0, NAN}};
+  std::ofstream(file, std::ios::binary)
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA binary\n"
+      << std::string(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  Cloud c = LoadPcd(file);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_TRUE(c.points[0].isApprox(Eigen::Vector3f(0.25f, -0.5f, 1.5f)));
+  EXPECT_FALSE(Valid(c.points[1]));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Pcd, SavedCloudReadsBackWithItsHoles) {
   std::string dir = TempDir("save");
   Cloud c;
