@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,14 +16,34 @@
 
 namespace legi::scenario {
 
+// The whole of a text file; a missing or unreadable file is an InputError naming it.
+inline std::string ReadTextFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) throw InputError(path, "", "cannot be opened");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(path, "", "cannot be read");
+  return text;
+}
+
+// Parses YAML text; a syntax error is an InputError naming `file` and the line.
+inline YAML::Node ParseYaml(const std::string& text, const std::string& file) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(file, "line " + std::to_string(e.mark.line + 1), e.msg);
+  }
+}
+
 // Loads a YAML file; a missing file or a syntax error is an InputError naming the file.
 inline YAML::Node LoadYamlFile(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "no such file");
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, "line " + std::to_string(e.mark.line + 1), e.msg);
-  }
+  return ParseYaml(ReadTextFile(path), path);
+}
+
+// text of the file as quoted in a message: at most 40 characters
+inline std::string Shown(const std::string& text) {
+  return text.size() <= 40 ? text : text.substr(0, 37) + "...";
 }
 
 constexpr double kMm = 1e-3;           // metre per millimetre
@@ -59,10 +81,18 @@ class MapReader {
 
   std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
+  // the name of one of this map's keys; a list or a mapping as a key is an error
+  std::string KeyName(const YAML::Node& key) const {
+    if (!key.IsScalar() && !key.IsNull()) {
+      Fail(path_.empty() ? "(top level)" : path_, "a key must be a name, not a list or mapping");
+    }
+    return key.as<std::string>();
+  }
+
   void Finish() {
     for (const auto& kv : node_) {
-      std::string key = kv.first.as<std::string>();
-      if (!seen_.count(key)) Fail(Key(key), "unknown key");
+      std::string key = KeyName(kv.first);
+      if (!seen_.count(key)) Fail(Key(Shown(key)), "unknown key");
     }
   }
 
@@ -76,7 +106,7 @@ class MapReader {
     try {
       return n.as<T>();
     } catch (const YAML::Exception&) {
-      Fail(key, std::string("expected ") + type_name + ", got '" + n.Scalar() + "'");
+      Fail(key, std::string("expected ") + type_name + ", got '" + Shown(n.Scalar()) + "'");
     }
   }
 
@@ -122,7 +152,7 @@ std::string OneOf(const MapReader& r, const std::string& key, const std::string&
   if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : " | ") + std::string(a);
-  r.Fail(key, "'" + v + "' is not one of " + list);
+  r.Fail(key, "'" + Shown(v) + "' is not one of " + list);
 }
 
 }  // namespace legi::scenario

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "legi/common/error.h"
 #include "legi/scenario/robot_config.h"
@@ -159,6 +160,67 @@ TEST(ScenarioFiles, EveryShippedScenarioParses) {
     Scenario s = LoadScenario(f);
     EXPECT_FALSE(s.name.empty());
     EXPECT_EQ(std::filesystem::path(f).stem().string(), s.name) << "file named after scenario";
+  }
+}
+
+TEST(ScenarioText, ParsesAsItsFileAndNamesTheGivenFile) {
+  for (const auto& f : ScenarioFiles(test::Source("scenarios"))) {
+    SCOPED_TRACE(f);
+    std::ifstream in(f);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    Scenario a = LoadScenario(f), b = ParseScenario(text, f);
+    EXPECT_EQ(a.file, b.file);
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.trials, b.trials);
+    EXPECT_EQ(a.surface, b.surface);
+    EXPECT_EQ(a.behaviour, b.behaviour);
+    EXPECT_EQ(a.expect.outcome, b.expect.outcome);
+    ASSERT_EQ(a.objects.size(), b.objects.size());
+    for (size_t i = 0; i < a.objects.size(); ++i) {
+      EXPECT_EQ(a.objects[i].size_m, b.objects[i].size_m);
+      EXPECT_EQ(a.objects[i].x_m, b.objects[i].x_m);
+      EXPECT_EQ(a.objects[i].mass_kg, b.objects[i].mass_kg);
+    }
+  }
+  try {
+    ParseScenario("name: t\ncolour: red\n", "text.yaml");
+    FAIL() << "accepted an unknown key";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "text.yaml");
+    EXPECT_EQ(e.key(), "colour");
+  }
+}
+
+// found by fuzz/scenario_fuzz.cc: a list as a key threw yaml-cpp's own exception (exit code 1,
+// not 2), and a control character in the text broke the error's one line
+TEST(ScenarioText, KeysThatAreNotNamesAndControlCharactersAreCleanErrors) {
+  try {
+    ParseScenario("name: t\nrobot: {x_mm: 1, [a, b]: 2}\n", "s.yaml");
+    FAIL() << "accepted a list as a key";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "robot");
+    EXPECT_NE(std::string(e.what()).find("a key must be a name"), std::string::npos) << e.what();
+  }
+  try {
+    ParseScenario("name: \"a\\nb\"\n", "s.yaml");
+    FAIL() << "accepted a name with a newline (it names result folders and CSV rows)";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "name");
+  }
+  try {
+    ParseScenario("name: t\nleg: \"x\\ny\"\n", "s.yaml");
+    FAIL() << "accepted a bad leg";
+  } catch (const InputError& e) {
+    std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    EXPECT_NE(what.find("'x\\ny' is not one of"), std::string::npos) << what;
+  }
+  try {
+    ParseScenario("name: t\nseed: " + std::string(200, '7') + "\n", "s.yaml");
+    FAIL() << "accepted a 200-digit seed";
+  } catch (const InputError& e) {
+    EXPECT_LT(std::string(e.what()).size(), 120u) << "the value is cut short in the message";
   }
 }
 
