@@ -12,6 +12,7 @@ endif()
 
 option(LEGI_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LEGI_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(LEGI_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -47,6 +48,16 @@ if(LEGI_SANITIZE)
   endif()
 endif()
 
+# libFuzzer: coverage instrumentation in every target (whose other executables link libFuzzer
+# without its main), fuzz/ links the fuzzers' main
+if(LEGI_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LEGI_FUZZ needs clang's libFuzzer: configure with CXX=clang++ CC=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_link_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # where models/ and scenarios/ live unless LEGI_ROOT says otherwise at run time
 set(LEGI_DEFAULT_ROOT "${PROJECT_SOURCE_DIR}")
 
@@ -64,4 +75,7 @@ if(LEGI_BUILD_TESTS)
 endif()
 if(LEGI_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(LEGI_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -36,7 +36,7 @@ function(legi_add_test name)
 endfunction()
 
 foreach(dir scenario kinematics sim control experiment batch cli trajectory perception sensor legipulation
-               media tools)
+               media tools fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,0 +1,2 @@
+name: t
+camera: {width_px: 8}

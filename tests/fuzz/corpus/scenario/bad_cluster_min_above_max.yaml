@@ -1,0 +1,2 @@
+name: t
+perception: {clusters: {min_points: 100, max_points: 10}}

@@ -1,0 +1,3 @@
+name: t
+seed: 3
+colour: red

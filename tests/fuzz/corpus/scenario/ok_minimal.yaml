@@ -1,0 +1,2 @@
+name: minimal
+overload_threshold: 2500
