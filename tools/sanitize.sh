@@ -4,7 +4,8 @@
 # sanitizers' options and the third-party suppressions of tools/sanitizers/ from CTest
 # (tests/CMakeLists.txt). Any report fails its test. Prints the time of each step.
 # The tests labelled "long" (two CLI batch tests of a dozen whole trials, over 10 min each under
-# the sanitizers: tests/cli/CMakeLists.txt) are left out unless --all is given.
+# the sanitizers: tests/cli/CMakeLists.txt) are left out unless --all is given. On the shared
+# 2-core machine (load 4-6): a fresh build 24 min (no ccache), the tests 6-7 min.
 # Usage: tools/sanitize.sh [--all] [BUILD_DIR [CTEST_ARGS...]]   (default build-asan/; JOBS=N
 #        for -jN; CC/CXX pick the compiler, gcc by default; e.g. tools/sanitize.sh build-asan
 #        -R scenario/)
