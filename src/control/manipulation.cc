@@ -82,6 +82,19 @@ JointArray ManipulationController::Solve(const Eigen::Vector2d& shift,
   return stance_.Goals(shift, tips, last_goals_, err);
 }
 
+void ManipulationController::Abandon(double t, const JointArray& positions) {
+  // hold where the legs are: goals at the measured positions, nothing fed forward, so the load
+  // falls this cycle; the return starts from there
+  for (int leg : legs_) {
+    for (int j = 0; j < 5; ++j) {
+      last_goals_[leg * 5 + j] = positions[leg * 5 + j];
+      ff_velocity_[leg * 5 + j] = 0;
+      trim_[leg * 5 + j] = 0;
+    }
+  }
+  StartReturn(t, positions);
+}
+
 void ManipulationController::StartReturn(double t, const JointArray& positions) {
   returns_.clear();
   Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
@@ -134,16 +147,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   if (phase_ == Phase::kMotion && !overload_) {
     overload_ = monitor_.Check(t, efforts, legs_);
     if (overload_) {
-      // hold where the legs are: goals at the measured positions, nothing fed forward, so
-      // the load falls this cycle; the return starts from there
-      for (int leg : legs_) {
-        for (int j = 0; j < 5; ++j) {
-          last_goals_[leg * 5 + j] = positions[leg * 5 + j];
-          ff_velocity_[leg * 5 + j] = 0;
-          trim_[leg * 5 + j] = 0;
-        }
-      }
-      StartReturn(t, positions);
+      Abandon(t, positions);
       aborted = true;
     }
   }
@@ -163,14 +167,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
       }
     }
     if (fault_) {
-      for (int leg : legs_) {
-        for (int j = 0; j < 5; ++j) {
-          last_goals_[leg * 5 + j] = positions[leg * 5 + j];
-          ff_velocity_[leg * 5 + j] = 0;
-          trim_[leg * 5 + j] = 0;
-        }
-      }
-      StartReturn(t, positions);
+      Abandon(t, positions);
       aborted = true;
     }
   }

@@ -26,8 +26,10 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-Result Legipulate(const std::string& args) {
-  std::string cmd = std::string(LEGI_BINARY_DIR) + "/legipulate " + args + " 2>&1";
+// `env`: variable assignments for the program's environment, e.g. "LEGI_ROOT=/tmp/x"
+Result Legipulate(const std::string& args, const std::string& env = "") {
+  std::string cmd = (env.empty() ? "" : env + " ") + std::string(LEGI_BINARY_DIR) +
+                    "/legipulate " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -325,15 +327,9 @@ TEST(Cli, BadModelAndReferenceFilesExitTwoNamingTheFile) {
     SCOPED_TRACE(c.name);
     std::string root = ModelsWith(c.name, c.file, c.from, c.to);
     std::string out = root + "/out";
-    std::string cmd = "LEGI_ROOT=" + root + " " + std::string(LEGI_BINARY_DIR) + "/legipulate run " +
-                      scen + " --out " + out + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string text;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof(buf), p)) > 0) text.append(buf, n);
-    int status = pclose(p);
-    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << text;
+    Result r = Legipulate("run " + scen + " --out " + out, "LEGI_ROOT=" + root);
+    const std::string& text = r.output;
+    EXPECT_EQ(r.code, 2) << text;
     EXPECT_NE(text.find(root + "/models/" + c.file), std::string::npos) << text;
     EXPECT_NE(text.find(c.says), std::string::npos) << text;
     EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;

@@ -103,6 +103,8 @@ class ManipulationController {
 
  private:
   void StartReturn(double t, const JointArray& positions);
+  // the motion abandoned (overload or fault): hold at the measured positions, then return
+  void Abandon(double t, const JointArray& positions);
   void BuildPlans(const std::vector<Eigen::Vector3d>& starts);
   JointArray Solve(const Eigen::Vector2d& shift, const std::array<Eigen::Vector3d, 6>& tips_stance_frame,
                    double* err);
