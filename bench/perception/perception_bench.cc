@@ -143,6 +143,49 @@ void BM_Pipeline(benchmark::State& state, int frame, int variant) {
                                             benchmark::Counter::kIsRate);
 }
 
+// Ours and the reference one after the other in each iteration: a ratio that machine-speed drift
+// between benchmarks (a shared or throttled machine) does not bias
+struct Paired {
+  double legi_cpu_ms = 0, ref_cpu_ms = 0, legi_wall_ms = 0, ref_wall_ms = 0;
+  int runs = 0;
+};
+
+std::map<std::string, Paired>& PairedTallies() {
+  static std::map<std::string, Paired> t;
+  return t;
+}
+
+void BM_Paired(benchmark::State& state, int frame) {
+  const Frame& f = Frames()[frame];
+  ObstacleDetector detector(f.params);
+  Paired& tally = PairedTallies()[f.name];
+  auto timed = [](double* cpu, double* wall, auto&& run) {
+    double c0 = ThreadCpuMs();
+    auto t0 = std::chrono::steady_clock::now();
+    Detection d = run();
+    *wall += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                 .count();
+    *cpu += ThreadCpuMs() - c0;
+    benchmark::DoNotOptimize(d.key_points_m);
+    return d.detected;
+  };
+  for (auto _ : state) {
+    bool ok = timed(&tally.legi_cpu_ms, &tally.legi_wall_ms, [&] {
+      return f.is_depth ? detector.Detect(f.depth) : detector.Detect(f.cloud, f.body_from_optical);
+    });
+    ok &= timed(&tally.ref_cpu_ms, &tally.ref_wall_ms, [&] {
+      return f.is_depth ? ReferenceDetectObstacle(f.depth, f.params)
+                        : ReferenceDetectObstacle(f.cloud, f.body_from_optical, f.params);
+    });
+    if (!ok) state.SkipWithError("not detected");
+    ++tally.runs;
+  }
+  state.counters["legi_cpu_ms"] = tally.legi_cpu_ms / tally.runs;
+  state.counters["reference_cpu_ms"] = tally.ref_cpu_ms / tally.runs;
+  state.counters["speedup_cpu"] = tally.ref_cpu_ms / tally.legi_cpu_ms;
+  state.counters["speedup_wall"] = tally.ref_wall_ms / tally.legi_wall_ms;
+}
+
 void Summary() {
   for (const Frame& f : Frames()) {
     auto legi = Tallies().find(f.name + "/legi");
@@ -175,6 +218,14 @@ void Summary() {
     auto raw = Tallies().find(f.name + "/legi_unfiltered");
     if (raw != Tallies().end()) line("legi no filter", raw->second);
     line("reference", b);
+    auto paired = PairedTallies().find(f.name);
+    if (paired != PairedTallies().end() && paired->second.runs > 0) {
+      const Paired& q = paired->second;
+      std::printf("  alternating in the same iterations (%d pairs): legi %.3f ms, reference %.3f ms"
+                  " cpu: %.1fx cpu, %.1fx wall\n",
+                  q.runs, q.legi_cpu_ms / q.runs, q.ref_cpu_ms / q.runs,
+                  q.ref_cpu_ms / q.legi_cpu_ms, q.ref_wall_ms / q.legi_wall_ms);
+    }
   }
 }
 
@@ -199,6 +250,11 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }
+  }
+  for (int f = 0; f < static_cast<int>(Frames().size()); ++f) {
+    benchmark::RegisterBenchmark(("Paired/" + Frames()[f].name).c_str(), BM_Paired, f)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

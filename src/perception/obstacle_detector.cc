@@ -8,6 +8,7 @@
 
 #include "legi/perception/obstacle_detector.h"
 #include "stages.h"
+#include "vectorize.h"
 
 namespace legi::perception {
 namespace {
@@ -57,21 +58,64 @@ Window PixelWindow(const Intrinsics& k, const Eigen::Isometry3d& body_from_optic
   return win;
 }
 
+// One image row's rays in the body frame and the passthrough's bounds: the pixel with ray
+// parameter a and depth d is at d * (a * c0 + r) + t.
+struct RowRays {
+  float c0x, c0y, c0z;  // the optical x axis in the body frame
+  float rx, ry, rz;     // the row's part of the ray: b_v * optical y + optical z
+  float tx, ty, tz;     // the camera's position
+  float z_lo, z_hi;     // the depth range that can reach the workspace
+  float lo_x, lo_y, lo_z, hi_x, hi_y, hi_z;  // the workspace
+};
+
+// The m pixels (depth d, ray parameter a, flying-pixel flag e) in the body frame, and 1 in
+// keep[j] for those in the workspace that are not flying (depth out of range, 0 and NaN are
+// out); returns how many in the workspace are flying. No branch and no aliasing, so that it
+// vectorises: this loop is most of the passthrough's arithmetic.
+LEGI_TARGET_CLONES_AVX2 int RowToBody(const RowRays& k, int m, const float* __restrict d, const float* __restrict a,
+              const uint8_t* __restrict e, float* __restrict x, float* __restrict y,
+              float* __restrict z, int32_t* __restrict keep) {
+  const RowRays r = k;
+  int flying_inside = 0;
+  for (int j = 0; j < m; ++j) {
+    const float qx = d[j] * (a[j] * r.c0x + r.rx) + r.tx;
+    const float qy = d[j] * (a[j] * r.c0y + r.ry) + r.ty;
+    const float qz = d[j] * (a[j] * r.c0z + r.rz) + r.tz;
+    x[j] = qx;
+    y[j] = qy;
+    z[j] = qz;
+    const int32_t inside = (d[j] >= r.z_lo) & (d[j] <= r.z_hi) & (qx >= r.lo_x) &
+                           (qx <= r.hi_x) & (qy >= r.lo_y) & (qy <= r.hi_y) & (qz >= r.lo_z) &
+                           (qz <= r.hi_z);
+    const int32_t flying = e[j] != 0;
+    flying_inside += inside & flying;
+    keep[j] = inside & (flying ^ 1);
+  }
+  return flying_inside;
+}
+
 }  // namespace
 
 struct ObstacleDetector::Impl {
   PerceptionParams p;
 
-  // passthrough output, body frame, and the voxel cell of each point
-  std::vector<Eigen::Vector3f> cropped;
+  // passthrough output, body frame, as three arrays (the loops over them vectorise), and the
+  // voxel cell of each point
+  std::vector<float> cropped_x, cropped_y, cropped_z;
   std::vector<int32_t> cropped_cell;
   std::vector<float> column_a;  // (u - cx) / fx of each image column
   std::vector<uint8_t> edge_row;   // flying-pixel flags of one image row
+  std::vector<float> row_x, row_y, row_z;  // one image row in the body frame
+  std::vector<int32_t> row_keep;           // 1: inside the workspace and not flying
+  std::vector<float> row_d, row_a;         // depth and ray of the used pixels of a row
+  std::vector<uint8_t> row_e;              // and their flying-pixel flags
   std::vector<float> cloud_depth;  // optical z of an organized cloud (0: no point)
   size_t n_cropped = 0;
   int edge_dropped = 0;            // pixels in the workspace the depth-edge filter removed
 
-  // dense voxel grid over the workspace, padded by the cluster reach: cell -> slot (-1 empty)
+  // dense voxel grid over the workspace, padded by the cluster reach: cell -> slot (-1 empty);
+  // cell (x, y, z) is at (x * nz + z) * ny + y: y (an image row, across) is the fastest, so that
+  // the voxels a row goes through share cache lines
   int pad = 0, nx = 0, ny = 0, nz = 0;
   Eigen::Vector3f grid_origin_m;  // corner of the first unpadded cell
   Eigen::Vector3f grid_cells;     // unpadded cells along x, y, z
@@ -120,7 +164,7 @@ struct ObstacleDetector::Impl {
           auto gap = [&](int d) { return std::max(std::abs(d) - 1, 0) * p.voxel_leaf_m; };
           double g2 = gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz);
           if ((dx || dy || dz) && g2 <= p.cluster_tolerance_m * p.cluster_tolerance_m) {
-            offsets.push_back((dx * ny + dy) * nz + dz);
+            offsets.push_back((dx * nz + dz) * ny + dy);
           }
         }
       }
@@ -128,18 +172,19 @@ struct ObstacleDetector::Impl {
     centres = internal::SearchCentres(w, p.search_step_m);
   }
 
-  // the padded grid cell of a point inside the workspace
-  int32_t CellOf(const Eigen::Vector3f& q) const {
-    Eigen::Vector3f g = ((q - grid_origin_m) * inv_leaf).cwiseMin(grid_cells - Eigen::Vector3f::Ones());
-    return ((static_cast<int>(g.x()) + pad) * ny + static_cast<int>(g.y()) + pad) * nz +
-           static_cast<int>(g.z()) + pad;
-  }
-
   void Reserve(size_t n) {
-    if (cropped.size() < n) {
-      cropped.resize(n);
+    if (cropped_x.size() < n) {
+      cropped_x.resize(n);
+      cropped_y.resize(n);
+      cropped_z.resize(n);
       cropped_cell.resize(n);
     }
+  }
+
+  void Put(size_t i, const Eigen::Vector3f& q) {
+    cropped_x[i] = q.x();
+    cropped_y[i] = q.y();
+    cropped_z[i] = q.z();
   }
 
   // passthrough: a depth frame to body-frame points inside the workspace
@@ -156,9 +201,32 @@ struct ObstacleDetector::Impl {
     // ray of pixel (u, v) in the body frame is a_u * r.col(0) + b_v * r.col(1) + r.col(2)
     column_a.resize(k.width);
     for (int u = 0; u < k.width; ++u) column_a[u] = static_cast<float>((u - k.cx) / k.fx);
-    const Eigen::Vector3f c0 = r.col(0);
+    RowRays ray;
+    ray.c0x = r(0, 0);
+    ray.c0y = r(1, 0);
+    ray.c0z = r(2, 0);
+    ray.tx = t.x();
+    ray.ty = t.y();
+    ray.tz = t.z();
+    ray.z_lo = win.z_min_m;
+    ray.z_hi = win.z_max_m;
+    ray.lo_x = lo.x();
+    ray.lo_y = lo.y();
+    ray.lo_z = lo.z();
+    ray.hi_x = hi.x();
+    ray.hi_y = hi.y();
+    ray.hi_z = hi.z();
     const float jump = static_cast<float>(p.edge_jump_per_m);
     edge_row.assign(k.width, 0);
+    row_x.resize(k.width);
+    row_y.resize(k.width);
+    row_z.resize(k.width);
+    row_keep.resize(k.width);
+    if (p.pixel_stride > 1) {
+      row_d.resize(k.width);
+      row_a.resize(k.width);
+      row_e.resize(k.width);
+    }
     int dropped = 0;
     for (int v = win.v0; v < win.v1; v += p.pixel_stride) {
       // flying pixels of this row (flags stay 0 with the filter off)
@@ -168,15 +236,41 @@ struct ObstacleDetector::Impl {
                           p.edge_reach_px, edge_row.data());
       }
       const Eigen::Vector3f row = static_cast<float>((v - k.cy) / k.fy) * r.col(1) + r.col(2);
+      ray.rx = row.x();
+      ray.ry = row.y();
+      ray.rz = row.z();
       const float* d_row = depth.depth_m.data() + static_cast<size_t>(v) * k.width;
-      for (int u = win.u0; u < win.u1; u += p.pixel_stride) {
-        float d = d_row[u];
-        if (!(d >= win.z_min_m && d <= win.z_max_m)) continue;  // also drops 0 and NaN
-        Eigen::Vector3f q = d * (column_a[u] * c0 + row) + t;
-        cropped[n] = q;
-        const bool inside = (q.array() >= lo).all() && (q.array() <= hi).all();
-        dropped += inside & (edge_row[u] != 0);
-        n += inside & (edge_row[u] == 0);
+
+      // the pixels of this row that are used, contiguous (gathered when pixels are skipped)
+      const float *d_use = d_row + win.u0, *a_use = column_a.data() + win.u0;
+      const uint8_t* e_use = edge_row.data() + win.u0;
+      int m = win.u1 - win.u0;
+      if (p.pixel_stride > 1) {
+        m = 0;
+        for (int u = win.u0; u < win.u1; u += p.pixel_stride, ++m) {
+          row_d[m] = d_row[u];
+          row_a[m] = column_a[u];
+          row_e[m] = edge_row[u];
+        }
+        d_use = row_d.data();
+        a_use = row_a.data();
+        e_use = row_e.data();
+      }
+
+      // the row in the body frame and what the passthrough keeps of it
+      dropped += RowToBody(ray, m, d_use, a_use, e_use, row_x.data(), row_y.data(), row_z.data(),
+                           row_keep.data());
+
+      // the kept pixels come in long spans (the workspace's image, less the odd flying pixel):
+      // copy span by span
+      for (int j = 0; j < m;) {
+        while (j < m && !row_keep[j]) ++j;
+        const int j0 = j;
+        while (j < m && row_keep[j]) ++j;
+        std::copy(row_x.begin() + j0, row_x.begin() + j, cropped_x.begin() + n);
+        std::copy(row_y.begin() + j0, row_y.begin() + j, cropped_y.begin() + n);
+        std::copy(row_z.begin() + j0, row_z.begin() + j, cropped_z.begin() + n);
+        n += j - j0;
       }
     }
     n_cropped = n;
@@ -195,7 +289,7 @@ struct ObstacleDetector::Impl {
     auto take = [&](const Eigen::Vector3f& o, bool flying) {
       if (!Valid(o)) return;
       Eigen::Vector3f q = r * o + t;
-      cropped[n] = q;
+      Put(n, q);
       const bool inside = (q.array() >= lo).all() && (q.array() <= hi).all();
       dropped += inside & flying;
       n += inside & !flying;
@@ -235,34 +329,46 @@ struct ObstacleDetector::Impl {
   // voxel grid: centroid per occupied voxel; the grid is left clean for the next frame
   void Voxelize() {
     slots.clear();
-    for (size_t i = 0; i < n_cropped; ++i) cropped_cell[i] = CellOf(cropped[i]);
+
+    // the padded grid cell of each point inside the workspace (on the three arrays: it vectorises)
+    const float ox = grid_origin_m.x(), oy = grid_origin_m.y(), oz = grid_origin_m.z();
+    const float mx = grid_cells.x() - 1, my = grid_cells.y() - 1, mz = grid_cells.z() - 1;
+    const int32_t sx = nz * ny, sz = ny, base = (pad * nz + pad) * ny + pad;
+    for (size_t i = 0; i < n_cropped; ++i) {
+      const int32_t gx = static_cast<int32_t>(std::min((cropped_x[i] - ox) * inv_leaf, mx));
+      const int32_t gy = static_cast<int32_t>(std::min((cropped_y[i] - oy) * inv_leaf, my));
+      const int32_t gz = static_cast<int32_t>(std::min((cropped_z[i] - oz) * inv_leaf, mz));
+      cropped_cell[i] = gx * sx + gz * sz + gy + base;
+    }
 
     // neighbouring pixels mostly share a voxel: sum runs in registers, then add them to its slot
-    auto flush = [&](int32_t cell, const Eigen::Vector3f& sum, int32_t n) {
+    auto flush = [&](int32_t cell, float sum_x, float sum_y, float sum_z, int32_t n) {
       int32_t& s = cell_slot[cell];
       if (s < 0) {
         s = static_cast<int32_t>(slots.size());
         slots.push_back({0, 0, 0, 0, cell});
       }
       Slot& slot = slots[s];
-      slot.sx += sum.x();
-      slot.sy += sum.y();
-      slot.sz += sum.z();
+      slot.sx += sum_x;
+      slot.sy += sum_y;
+      slot.sz += sum_z;
       slot.n += n;
     };
     int32_t run_cell = -1, run_n = 0;
-    Eigen::Vector3f run_sum = Eigen::Vector3f::Zero();
+    float run_x = 0, run_y = 0, run_z = 0;
     for (size_t i = 0; i < n_cropped; ++i) {
       if (cropped_cell[i] != run_cell) {
-        if (run_n > 0) flush(run_cell, run_sum, run_n);
+        if (run_n > 0) flush(run_cell, run_x, run_y, run_z, run_n);
         run_cell = cropped_cell[i];
-        run_sum.setZero();
+        run_x = run_y = run_z = 0;
         run_n = 0;
       }
-      run_sum += cropped[i];
+      run_x += cropped_x[i];
+      run_y += cropped_y[i];
+      run_z += cropped_z[i];
       ++run_n;
     }
-    if (run_n > 0) flush(run_cell, run_sum, run_n);
+    if (run_n > 0) flush(run_cell, run_x, run_y, run_z, run_n);
     voxels.resize(slots.size());
     for (size_t i = 0; i < slots.size(); ++i) {
       const Slot& s = slots[i];
