@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <string>
+#include <utility>
 
 #include "legi/perception/obstacle_detector.h"
 #include "legi/perception/synthetic_scene.h"
@@ -294,6 +297,39 @@ TEST(DepthEdges, SlantedSurfaceAndNoiseStay) {
   }
   std::vector<uint8_t> mask = DepthEdgeMask(z, w, h, 0.03, 2);
   for (uint8_t m : mask) EXPECT_EQ(m, 0);
+}
+
+// The filter against its definition (cloud.h), written out pixel by pixel, on random depth with
+// holes and edges, for the reaches with a one-pass kernel (1, 2) and one without (3), whole rows
+// and a window of columns: the fast paths and the border handling give the definition's flags.
+TEST(DepthEdges, MatchesItsDefinitionOnRandomDepth) {
+  const int w = 61, h = 23;
+  const float jump = 0.03f;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> depth(0.3f, 0.9f), coin(0, 1);
+  std::vector<float> z(w * h);
+  for (float& d : z) d = coin(rng) < 0.1f ? 0.0f : coin(rng) < 0.5f ? 0.5f : depth(rng);
+  auto at = [&](int u, int v) { return u < 0 || u >= w || v < 0 || v >= h ? 0.0f : z[v * w + u]; };
+  auto differs = [&](float c, float n) { return n > 0 && std::abs(c - n) > jump * c; };
+  for (int reach : {1, 2, 3}) {
+    for (auto [u0, u1] : {std::pair{0, w}, std::pair{5, 40}}) {
+      SCOPED_TRACE("reach " + std::to_string(reach) + ", columns " + std::to_string(u0) + "-" +
+                   std::to_string(u1));
+      for (int v = 0; v < h; ++v) {
+        std::vector<uint8_t> row(w, 0);
+        FlagDepthEdgesRow(z.data(), w, h, v, u0, u1, jump, reach, row.data());
+        for (int u = 0; u < w; ++u) {
+          bool expected = false;
+          for (int r = 1; r <= reach && u >= u0 && u < u1; ++r) {
+            const float c = at(u, v);
+            expected |= differs(c, at(u - r, v)) && differs(c, at(u + r, v));
+            expected |= differs(c, at(u, v - r)) && differs(c, at(u, v + r));
+          }
+          ASSERT_EQ(row[u], expected) << "pixel " << u << "," << v;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
