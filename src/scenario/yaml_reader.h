@@ -55,6 +55,12 @@ class MapReader {
   MapReader(const YAML::Node& node, std::string file, std::string path)
       : node_(node), file_(std::move(file)), path_(std::move(path)) {
     if (!node_.IsMap()) Fail(path_.empty() ? "(top level)" : path_, "must be a mapping");
+    // YAML forbids a key given twice; yaml-cpp keeps both and reads the first
+    std::set<std::string> keys;
+    for (const auto& kv : node_) {
+      std::string key = KeyName(kv.first);
+      if (!keys.insert(key).second) Fail(Key(Shown(key)), "given twice");
+    }
   }
 
   bool Has(const std::string& key) {
