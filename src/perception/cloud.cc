@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <limits>
 
-#include "vectorize.h"
+#include "legi/common/vectorize.h"
 
 namespace legi::perception {
 

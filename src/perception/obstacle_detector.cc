@@ -8,7 +8,7 @@
 
 #include "legi/perception/obstacle_detector.h"
 #include "stages.h"
-#include "vectorize.h"
+#include "legi/common/vectorize.h"
 
 namespace legi::perception {
 namespace {

@@ -1,11 +1,15 @@
 #include "legi/sensor/d435_noise.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
+#include "legi/common/vectorize.h"
+
 namespace legi::sensor {
 namespace {
+
 
 constexpr double kReferenceWidthPx = 848;  // pixel, the mode that f * B is given for
 
@@ -80,6 +84,60 @@ class FastNormal {
   uint32_t spare_ = 0;
 };
 
+// maybe[u] = 1 where pixel (u, v) of the w x h depth image may have a neighbour (left, right,
+// up, down) with depth more than edge_m away from its own: every pixel of the image's border,
+// and inner pixels with depth where some neighbour with depth is that far
+void MarkPossibleEdges(const float* depth, int w, int h, int v, float edge_m, uint8_t* maybe) {
+  if (v == 0 || v == h - 1 || w < 3) {
+    std::fill(maybe, maybe + w, uint8_t{1});
+    return;
+  }
+  const float* row = depth + static_cast<size_t>(v) * w;
+  const float* up = row - w;
+  const float* down = row + w;
+  maybe[0] = maybe[w - 1] = 1;
+  for (int u = 1; u < w - 1; ++u) {
+    const float z0 = row[u];
+    auto far = [&](float n) { return (n > 0.0f) & (std::abs(n - z0) > edge_m); };
+    maybe[u] = static_cast<uint8_t>((z0 > 0.0f) &
+                                    (far(row[u - 1]) | far(row[u + 1]) | far(up[u]) | far(down[u])));
+  }
+}
+
+// the per-pixel part of the model
+struct PixelNoise {
+  bool axial;           // add the axial noise
+  double k_sigma;       // axial sigma / z^2, 1 / metre
+  double fb_px_m;       // focal length times baseline, pixel metre
+  bool quantise;
+  double per_unit, depth_unit_m;
+  double min_depth_m, max_depth_m;  // 0: no limit
+  bool dead_band;
+};
+
+// One row: z_out[u] (the depth so far, flying pixels in) gets the axial noise (deviate[u], a
+// standard normal), is rounded to the depth unit, and is 0 when out of range or in the dead band;
+// pixels without true depth are left as they are. Branch-free so that it vectorises.
+LEGI_TARGET_CLONES_AVX2 void NoiseRow(const PixelNoise& noise, int w, const float* __restrict z_true,
+                                const double* __restrict deviate, float* __restrict z_out) {
+  const PixelNoise n = noise;
+  for (int u = 0; u < w; ++u) {
+    const double zt = z_true[u];
+    double zi = z_out[u];
+    zi = n.axial ? zi + n.k_sigma * zt * zt * deviate[u] : zi;
+    // round half up (zi > 0 where it matters; negative values are invalid below anyway)
+    const double rounded = std::trunc(zi * n.per_unit + 0.5) * n.depth_unit_m;
+    zi = n.quantise & (zi > 0) ? rounded : zi;
+    bool invalid = (n.min_depth_m > 0) & (zi < n.min_depth_m);
+    invalid |= (n.max_depth_m > 0) & (zi > n.max_depth_m);
+    invalid |= zi <= 0;
+    // the right imager is B to the right: it cannot see left columns closer than f*B/z
+    invalid |= n.dead_band & (u * zt < n.fb_px_m);
+    const float out = invalid ? 0.0f : static_cast<float>(zi);
+    z_out[u] = zt <= 0 ? z_out[u] : out;
+  }
+}
+
 }  // namespace
 
 double FocalBaselinePxM(const scenario::DepthNoiseParams& p, int width_px) {
@@ -97,10 +155,17 @@ void ApplyD435Noise(const scenario::DepthNoiseParams& p, Rng& rng, DepthImage* i
   const std::vector<float> ideal = z;
   auto at = [&](int u, int v) { return ideal[static_cast<size_t>(v) * w + u]; };
 
-  // flying pixels on depth edges, from the ideal depth so that they do not cascade
+  // flying pixels on depth edges, from the ideal depth so that they do not cascade. Few pixels
+  // lie on an edge: a branch-free pass over each row marks the ones that may (a superset), and
+  // only those take the exact test and the random draws, in the same order as a plain scan.
   if (p.flying_pixels && p.flying_probability > 0) {
+    std::vector<uint8_t> maybe(w);
+    // a little below the threshold in float, so that the mark never misses a pixel
+    const float edge_lo = static_cast<float>(p.flying_edge_m) * (1.0f - 1e-5f);
     for (int v = 0; v < h; ++v) {
+      MarkPossibleEdges(ideal.data(), w, h, v, edge_lo, maybe.data());
       for (int u = 0; u < w; ++u) {
+        if (!maybe[u]) continue;
         float z0 = at(u, v);
         if (z0 <= 0) continue;
         float best = 0, other = 0;
@@ -123,29 +188,27 @@ void ApplyD435Noise(const scenario::DepthNoiseParams& p, Rng& rng, DepthImage* i
     }
   }
 
-  // axial noise, quantisation, range limits and the dead band, pixel by pixel
+  // axial noise, quantisation, range limits and the dead band, row by row: the row's deviates
+  // first (one per pixel with depth, in order), then the arithmetic without branches
   FastNormal normal(rng);
-  const double fb_px_m = FocalBaselinePxM(p, w);
-  const double k_sigma = p.subpixel / fb_px_m;  // 1 / metre
-  const bool quantise = p.depth_unit_m > 0;
-  const double per_unit = quantise ? 1 / p.depth_unit_m : 0;  // 1 / metre
+  PixelNoise n;
+  n.fb_px_m = FocalBaselinePxM(p, w);
+  n.k_sigma = p.subpixel / n.fb_px_m;  // 1 / metre
+  n.quantise = p.depth_unit_m > 0;
+  n.per_unit = n.quantise ? 1 / p.depth_unit_m : 0;  // 1 / metre
+  n.depth_unit_m = p.depth_unit_m;
+  n.min_depth_m = p.min_depth_m;
+  n.max_depth_m = p.max_depth_m;
+  n.dead_band = p.dead_band;
+  const bool draw = p.axial && p.subpixel > 0;
+  n.axial = draw;
+  std::vector<double> deviate(w, 0.0);
   for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * w + u;
-      const double z_true = ideal[i];
-      if (z_true <= 0) continue;
-      double zi = z[i];
-      if (p.axial && p.subpixel > 0) zi += k_sigma * z_true * z_true * normal.Next();
-      // round half up (zi > 0 where it matters; negative values are invalid below anyway)
-      if (quantise && zi > 0) {
-        zi = static_cast<double>(static_cast<int64_t>(zi * per_unit + 0.5)) * p.depth_unit_m;
-      }
-      bool invalid = (p.min_depth_m > 0 && zi < p.min_depth_m) ||
-                     (p.max_depth_m > 0 && zi > p.max_depth_m) || zi <= 0;
-      // the right imager is B to the right: it cannot see left columns closer than f*B/z
-      if (p.dead_band && u * z_true < fb_px_m) invalid = true;
-      z[i] = invalid ? 0.0f : static_cast<float>(zi);
+    const size_t row = static_cast<size_t>(v) * w;
+    if (draw) {
+      for (int u = 0; u < w; ++u) deviate[u] = ideal[row + u] <= 0 ? 0.0 : normal.Next();
     }
+    NoiseRow(n, w, ideal.data() + row, deviate.data(), z.data() + row);
   }
 }
 
