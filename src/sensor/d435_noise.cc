@@ -127,7 +127,7 @@ LEGI_TARGET_CLONES_AVX2 void NoiseRow(const PixelNoise& noise, int w, const floa
     zi = n.axial ? zi + n.k_sigma * zt * zt * deviate[u] : zi;
     // round half up (zi > 0 where it matters; negative values are invalid below anyway)
     const double rounded = std::trunc(zi * n.per_unit + 0.5) * n.depth_unit_m;
-    zi = n.quantise & (zi > 0) ? rounded : zi;
+    zi = (n.quantise & (zi > 0)) ? rounded : zi;
     bool invalid = (n.min_depth_m > 0) & (zi < n.min_depth_m);
     invalid |= (n.max_depth_m > 0) & (zi > n.max_depth_m);
     invalid |= zi <= 0;
