@@ -296,5 +296,41 @@ TEST(LegIkTest, DeterministicForTheSameInput) {
   EXPECT_EQ(a.iterations, b.iterations);
 }
 
+// A configuration inside the tracking IK's margins (0.01 rad, the tibia 0.05 rad), so that its
+// tip is a target the tracker may hold exactly.
+LegVector RandomTrackableConfig(const LegChain& chain, std::mt19937& rng) {
+  LegVector q;
+  for (int i = 0; i < kLegJoints; ++i) {
+    const double m = i == 3 ? 0.06 : 0.02;
+    q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower + m,
+                                                  chain.joints()[i].upper - m)(rng);
+  }
+  return q;
+}
+
+// The tracking IK (no direct test before): from a configuration near a pose it reaches that
+// pose, tip and tarsus direction, within its iterations.
+TEST(TrackIkTest, ReachesANearbyPoseTipAndTarsus) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(12);
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    for (int k = 0; k < 100; ++k) {
+      // two configurations close to each other: the tracker goes from one pose to the other's
+      LegVector a = RandomTrackableConfig(chain, rng);
+      LegVector b = a;
+      for (int i = 0; i < kLegJoints; ++i) {
+        b[i] += std::uniform_real_distribution<double>(-0.02, 0.02)(rng);
+      }
+      b = chain.Clamp(b);
+      Eigen::Isometry3d pose = chain.TipPose(b);
+      Eigen::Vector3d dir = pose.linear().col(0);
+      IkResult r = TrackIk(chain, pose.translation(), &dir, a, 20);
+      EXPECT_LT(r.position_error_m, 1e-3) << "leg " << l << ", sample " << k;
+      EXPECT_LT(r.direction_error_rad, 0.02) << "leg " << l << ", sample " << k;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace legi::kinematics
