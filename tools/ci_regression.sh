@@ -9,7 +9,9 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 if [[ ${1:-} == --make-baseline ]]; then
   out=$(mktemp -d)
-  "$root/build/legipulate" batch "$root/scenarios/paper" --trials 20 --jobs 2 --out "$out" || [ $? -eq 1 ]
+  # from the root, so that the records name the scenario files relative to it
+  (cd "$root" && build/legipulate batch scenarios/paper --trials 20 --jobs 2 --out "$out") ||
+    [ $? -eq 1 ]
   cp "$out/results.json" "$root/results/baseline.json"
   echo "wrote results/baseline.json from $out"
   exit 0
