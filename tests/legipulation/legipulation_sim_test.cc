@@ -154,7 +154,10 @@ class Legipulation : public ::testing::Test {
     control::ManipulationController ctl(stance, push_aside_, legs, view, params);
 
     double sq = 0;
-    std::optional<Eigen::Vector3d> prev_desired;
+    // the previous cycle's desired tip (has_prev false: none); not a std::optional, which gcc 12
+    // flags as maybe uninitialised around Eigen's vectorised difference
+    Eigen::Vector3d prev_desired = Eigen::Vector3d::Zero();
+    bool has_prev = false;
     const double t0 = sim.time();
     int steps = 0;
     const int max_steps = static_cast<int>(40.0 / sim.timestep());
@@ -194,13 +197,14 @@ class Legipulation : public ::testing::Test {
             sq += e * e;
             ++r.motion_cycles;
             r.motion_max_m = std::max(r.motion_max_m, e);
-            if (prev_desired) {
-              r.motion_max_prev_m = std::max(r.motion_max_prev_m, (*prev_desired - actual).norm());
+            if (has_prev) {
+              r.motion_max_prev_m = std::max(r.motion_max_prev_m, (prev_desired - actual).norm());
             }
             prev_desired = desired;
+            has_prev = true;
           }
         } else {
-          prev_desired.reset();
+          has_prev = false;
         }
       }
       step();

@@ -99,7 +99,9 @@ TEST_P(SimTruthTest, BoxAndKeyPointFiveWithinToleranceOverSeeds) {
     EXPECT_LT(size_err.cwiseAbs().maxCoeff(), kSizeTolM) << "size error " << size_err.transpose()
                                                         << " fitted " << d.box.size_m.transpose();
     EXPECT_LT(kp5_err.norm(), kKeyPointTolM) << "key point 5 error " << kp5_err.transpose();
-    if (!f.round) EXPECT_LT(std::abs(d.box.yaw_rad - truth.yaw_rad), 2 * M_PI / 180);
+    if (!f.round) {
+      EXPECT_LT(std::abs(d.box.yaw_rad - truth.yaw_rad), 2 * M_PI / 180);
+    }
     std::printf("  %s trial %d noise %d: centre %.1f mm, size %.1f mm, kp5 %.1f mm, edge px %d, "
                 "fringe voxels %d\n",
                 c.scenario.c_str(), trial, c.noise, centre_err.norm() * 1e3,
