@@ -109,6 +109,29 @@ double ThreadCpuMs() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
+// one detection of the frame by ours or by the reference
+Detection RunLegi(ObstacleDetector& detector, const Frame& f) {
+  return f.is_depth ? detector.Detect(f.depth) : detector.Detect(f.cloud, f.body_from_optical);
+}
+
+Detection RunReference(const Frame& f) {
+  return f.is_depth ? ReferenceDetectObstacle(f.depth, f.params)
+                    : ReferenceDetectObstacle(f.cloud, f.body_from_optical, f.params);
+}
+
+// runs `run` once, adding its wall and this thread's CPU time (ms) to *wall_ms and *cpu_ms
+template <typename Run>
+Detection Timed(Run&& run, double* wall_ms, double* cpu_ms) {
+  double c0 = ThreadCpuMs();
+  auto t0 = std::chrono::steady_clock::now();
+  Detection d = run();
+  *wall_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  *cpu_ms += ThreadCpuMs() - c0;
+  benchmark::DoNotOptimize(d.key_points_m);
+  return d;
+}
+
 // variant: 0 legi, 1 legi with every other pixel (pixel_stride 2), 2 reference, 3 legi without the
 // depth-edge filter and the fringe rejection (what they cost)
 void BM_Pipeline(benchmark::State& state, int frame, int variant) {
@@ -124,17 +147,9 @@ void BM_Pipeline(benchmark::State& state, int frame, int variant) {
   const char* names[4] = {"/legi", "/legi_stride2", "/reference", "/legi_unfiltered"};
   Tally& tally = Tallies()[f.name + names[variant]];
   for (auto _ : state) {
-    double c0 = ThreadCpuMs();
-    auto t0 = std::chrono::steady_clock::now();
-    Detection d = reference
-                      ? (f.is_depth ? ReferenceDetectObstacle(f.depth, f.params)
-                                    : ReferenceDetectObstacle(f.cloud, f.body_from_optical, f.params))
-                      : (f.is_depth ? detector.Detect(f.depth)
-                                    : detector.Detect(f.cloud, f.body_from_optical));
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                    .count();
-    double cpu = ThreadCpuMs() - c0;
-    benchmark::DoNotOptimize(d.key_points_m);
+    double ms = 0, cpu = 0;
+    Detection d = Timed([&] { return reference ? RunReference(f) : RunLegi(detector, f); }, &ms,
+                        &cpu);
     if (!d.detected) state.SkipWithError(("not detected: " + d.failure).c_str());
     tally.Add(d, ms, cpu);
   }
@@ -159,24 +174,10 @@ void BM_Paired(benchmark::State& state, int frame) {
   const Frame& f = Frames()[frame];
   ObstacleDetector detector(f.params);
   Paired& tally = PairedTallies()[f.name];
-  auto timed = [](double* cpu, double* wall, auto&& run) {
-    double c0 = ThreadCpuMs();
-    auto t0 = std::chrono::steady_clock::now();
-    Detection d = run();
-    *wall += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                 .count();
-    *cpu += ThreadCpuMs() - c0;
-    benchmark::DoNotOptimize(d.key_points_m);
-    return d.detected;
-  };
   for (auto _ : state) {
-    bool ok = timed(&tally.legi_cpu_ms, &tally.legi_wall_ms, [&] {
-      return f.is_depth ? detector.Detect(f.depth) : detector.Detect(f.cloud, f.body_from_optical);
-    });
-    ok &= timed(&tally.ref_cpu_ms, &tally.ref_wall_ms, [&] {
-      return f.is_depth ? ReferenceDetectObstacle(f.depth, f.params)
-                        : ReferenceDetectObstacle(f.cloud, f.body_from_optical, f.params);
-    });
+    bool ok = Timed([&] { return RunLegi(detector, f); }, &tally.legi_wall_ms, &tally.legi_cpu_ms)
+                  .detected;
+    ok &= Timed([&] { return RunReference(f); }, &tally.ref_wall_ms, &tally.ref_cpu_ms).detected;
     if (!ok) state.SkipWithError("not detected");
     ++tally.runs;
   }
