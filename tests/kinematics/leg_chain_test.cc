@@ -31,11 +31,13 @@ LegVector StanceSeed(int leg) {
   return q;
 }
 
-LegVector RandomConfig(const LegChain& chain, std::mt19937& rng) {
+// uniform within the limits, `margin` (radian, per joint) inside them
+LegVector RandomConfig(const LegChain& chain, std::mt19937& rng,
+                       const LegVector& margin = LegVector::Zero()) {
   LegVector q;
   for (int i = 0; i < kLegJoints; ++i) {
-    q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower,
-                                                  chain.joints()[i].upper)(rng);
+    q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower + margin[i],
+                                                  chain.joints()[i].upper - margin[i])(rng);
   }
   return q;
 }
@@ -299,13 +301,9 @@ TEST(LegIkTest, DeterministicForTheSameInput) {
 // A configuration inside the tracking IK's margins (0.01 rad, the tibia 0.05 rad), so that its
 // tip is a target the tracker may hold exactly.
 LegVector RandomTrackableConfig(const LegChain& chain, std::mt19937& rng) {
-  LegVector q;
-  for (int i = 0; i < kLegJoints; ++i) {
-    const double m = i == 3 ? 0.06 : 0.02;
-    q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower + m,
-                                                  chain.joints()[i].upper - m)(rng);
-  }
-  return q;
+  LegVector margin = LegVector::Constant(0.02);
+  margin[3] = 0.06;  // tibia
+  return RandomConfig(chain, rng, margin);
 }
 
 // The tracking IK (no direct test before): from a configuration near a pose it reaches that
