@@ -53,7 +53,8 @@ inline void FlagDepthEdgesInterior(const float* __restrict row, ptrdiff_t stride
     int f = 0;
     for (int r = 1; r <= R; ++r) {
       f |= Differs(z, row[u - r], jump_per_m) & Differs(z, row[u + r], jump_per_m);
-      f |= Differs(z, row[u - r * stride], jump_per_m) & Differs(z, row[u + r * stride], jump_per_m);
+      f |= Differs(z, row[u - r * stride], jump_per_m) &
+           Differs(z, row[u + r * stride], jump_per_m);
     }
     flags_row[u] |= static_cast<uint8_t>(f);
   }

@@ -6,9 +6,9 @@
 #include <random>
 #include <sstream>
 
+#include "legi/common/vectorize.h"
 #include "legi/perception/obstacle_detector.h"
 #include "stages.h"
-#include "legi/common/vectorize.h"
 
 namespace legi::perception {
 namespace {
@@ -72,9 +72,10 @@ struct RowRays {
 // keep[j] for those in the workspace that are not flying (depth out of range, 0 and NaN are
 // out); returns how many in the workspace are flying. No branch and no aliasing, so that it
 // vectorises: this loop is most of the passthrough's arithmetic.
-LEGI_TARGET_CLONES_AVX2 int RowToBody(const RowRays& k, int m, const float* __restrict d, const float* __restrict a,
-              const uint8_t* __restrict e, float* __restrict x, float* __restrict y,
-              float* __restrict z, int32_t* __restrict keep) {
+LEGI_TARGET_CLONES_AVX2 int RowToBody(const RowRays& k, int m, const float* __restrict d,
+                                      const float* __restrict a, const uint8_t* __restrict e,
+                                      float* __restrict x, float* __restrict y,
+                                      float* __restrict z, int32_t* __restrict keep) {
   const RowRays r = k;
   int flying_inside = 0;
   for (int j = 0; j < m; ++j) {

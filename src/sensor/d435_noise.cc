@@ -10,7 +10,6 @@
 namespace legi::sensor {
 namespace {
 
-
 constexpr double kReferenceWidthPx = 848;  // pixel, the mode that f * B is given for
 
 // inverse of the standard normal CDF (P. J. Acklam's rational approximation, relative error
@@ -99,14 +98,14 @@ void MarkPossibleEdges(const float* depth, int w, int h, int v, float edge_m, ui
   for (int u = 1; u < w - 1; ++u) {
     const float z0 = row[u];
     auto far = [&](float n) { return (n > 0.0f) & (std::abs(n - z0) > edge_m); };
-    maybe[u] = static_cast<uint8_t>((z0 > 0.0f) &
-                                    (far(row[u - 1]) | far(row[u + 1]) | far(up[u]) | far(down[u])));
+    const int any_far = far(row[u - 1]) | far(row[u + 1]) | far(up[u]) | far(down[u]);
+    maybe[u] = static_cast<uint8_t>((z0 > 0.0f) & any_far);
   }
 }
 
 // the per-pixel part of the model
 struct PixelNoise {
-  bool axial;           // add the axial noise
+  bool axial;           // add the axial noise (deviates are drawn only then)
   double k_sigma;       // axial sigma / z^2, 1 / metre
   double fb_px_m;       // focal length times baseline, pixel metre
   bool quantise;
@@ -118,8 +117,10 @@ struct PixelNoise {
 // One row: z_out[u] (the depth so far, flying pixels in) gets the axial noise (deviate[u], a
 // standard normal), is rounded to the depth unit, and is 0 when out of range or in the dead band;
 // pixels without true depth are left as they are. Branch-free so that it vectorises.
-LEGI_TARGET_CLONES_AVX2 void NoiseRow(const PixelNoise& noise, int w, const float* __restrict z_true,
-                                const double* __restrict deviate, float* __restrict z_out) {
+LEGI_TARGET_CLONES_AVX2 void NoiseRow(const PixelNoise& noise, int w,
+                                      const float* __restrict z_true,
+                                      const double* __restrict deviate,
+                                      float* __restrict z_out) {
   const PixelNoise n = noise;
   for (int u = 0; u < w; ++u) {
     const double zt = z_true[u];
@@ -200,12 +201,11 @@ void ApplyD435Noise(const scenario::DepthNoiseParams& p, Rng& rng, DepthImage* i
   n.min_depth_m = p.min_depth_m;
   n.max_depth_m = p.max_depth_m;
   n.dead_band = p.dead_band;
-  const bool draw = p.axial && p.subpixel > 0;
-  n.axial = draw;
+  n.axial = p.axial && p.subpixel > 0;
   std::vector<double> deviate(w, 0.0);
   for (int v = 0; v < h; ++v) {
     const size_t row = static_cast<size_t>(v) * w;
-    if (draw) {
+    if (n.axial) {
       for (int u = 0; u < w; ++u) deviate[u] = ideal[row + u] <= 0 ? 0.0 : normal.Next();
     }
     NoiseRow(n, w, ideal.data() + row, deviate.data(), z.data() + row);
