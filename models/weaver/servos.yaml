@@ -1,5 +1,6 @@
 # Simulated Dynamixel servos of the Weaver-like robot (every joint the same model).
-# Read by the simulation (src/sim/servo.cc); figures from ../shared/ROBOT.md unless noted.
+# Read by the simulation (src/sim/servo.cc); figures from ROBOT.md (the project's robot facts)
+# unless noted.
 servo:
   model: MX-106
   stall_torque_nm: 8.4          # MX-106 at 12 V; also the joint effort limit in the URDF
@@ -11,16 +12,25 @@ servo:
                                 # P gain gives full duty at 5 to 12 deg)
   velocity_feedforward: 1.0     # 0..1, share of the goal velocity fed forward (Dynamixel
                                 # "feedforward 1st gain"); 1 cancels the back-EMF lag
-  # Effort reading on the paper's dimensionless scale.
-  # Mapping "present_load": the load register (0..1023, a fraction of the maximum torque) times
-  # 4.5, as the CSIRO Dynamixel driver of the paper's time reported it: effort = 4603 * tau / stall.
-  # Chosen over the present-current mapping because it is what the paper's effort values were:
-  # the paper (2020) reported load, and the 3200 / 3500 figures were read on that scale.
-  # MX-106: 3200 is 5.84 N m, 3500 is 6.39 N m.
-  effort_mapping: present_load
-  effort_full_scale: 4603       # 1023 * 4.5
-  effort_quantum: 4.5           # one load register count
+  # The effort reading: the servo's present current in mA, effort = 1000 * tau / kt.
+  # Why: the paper's effort reaches +-3500, which the load register (Present Load, 0..1023 per
+  # direction in 0.1 % steps) cannot; the MX-64/MX-106 current register (protocol 1.0 address
+  # 68) reads I = 4.5 mA * (value - 2048), and ROS Dynamixel drivers publish joint effort as that
+  # current in mA. 3500 mA is 3.5 A of the MX-106's 5.2 A stall current.
+  # MX-106 (kt 1.615 N m/A at 12 V): 3200 is 5.17 N m, 3500 is 5.65 N m.
+  # What-if: effort_mapping: torque_proportional gives effort_full_scale * tau / stall
+  # (4603 = 1023 * 4.5 at stall: the scale this model used before; no register reads it).
+  effort_mapping: present_current
+  torque_constant_nm_per_a: 1.615  # MX-106 at 12 V (8.4 N m at 5.2 A)
+  effort_full_scale: 4603       # used by torque_proportional only
+  effort_quantum: 4.5           # one current register count, mA
   effort_noise_counts: 2.0      # standard deviation of the reading, register counts
   reading_latency_cycles: 1     # a reading reaches the controller one bus cycle late
   bus_period_s: 0.01            # the controller's 100 Hz bus cycle; readings are peak-held over it
-  shutdown_effort: 3500         # |effort| >= this: torque off until the scenario is reset
+  # Protective shutdown (torque off until the scenario is reset, as a real Dynamixel until a
+  # power cycle). ROBOTIS's overload error "detects that persistent load that exceeds maximum
+  # output" and gives no duration; ours: the load at or above shutdown_effort, sampled at every
+  # physics step, for shutdown_persistence_s without a break (three bus cycles, our choice). A
+  # spike shorter than that passes; a sustained overload trips.
+  shutdown_effort: 3500
+  shutdown_persistence_s: 0.03

@@ -55,7 +55,12 @@ JointArray StanceController::Goals(const Eigen::Vector2d& shift,
     // the torso moves by shift: in the moved body frame the tip is at tip - shift
     Eigen::Vector3d target = tips[l];
     target.head<2>() -= shift;
-    kinematics::IkResult r = kinematics::TrackIk(kin_.leg(l), target, &down, q);
+    kinematics::Posture posture;
+    for (int j = 0; j < 5; ++j) posture.q[j] = stance_q_[l * 5 + j];
+    posture.gain = params_.posture_gain;
+    posture.max_step_rad = params_.posture_max_step_rad;
+    kinematics::IkResult r = kinematics::TrackIk(kin_.leg(l), target, &down, q, 8, 0.02,
+                                                 params_.posture_gain > 0 ? &posture : nullptr);
     if (r.position_error_m > 0.001) {
       // stuck in a local minimum (the tracking solver is local): the global solver, kept only
       // when its answer is near the current one, so the goals never jump to another branch

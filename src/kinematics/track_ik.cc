@@ -22,7 +22,13 @@ Eigen::Matrix<double, kLegJoints, 3> DampedPinv(const Mat35& j, double damping) 
 
 IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
                  const Eigen::Vector3d* target_direction, const LegVector& previous,
-                 int iterations, double damping) {
+                 int iterations, double damping, const Posture* posture) {
+  // metre: how much further from the target than the position step alone the lower tasks may
+  // leave the tip in one iteration. Their step leaves the position task's null space only at
+  // second order, and the next iteration's position step takes that back; a bound of zero would
+  // stall the direction task wherever the tip is already on its target.
+  constexpr double kPositionSlack = 2e-4;
+  constexpr int kBacktracks = 6;
   Eigen::Vector3d dir = target_direction ? target_direction->normalized() : Eigen::Vector3d::Zero();
   // keep a margin from the limits: a leg stretched onto its tibia limit (straight) is singular
   // along itself, and damped least squares could not bend it back; elsewhere a small one. A
@@ -38,6 +44,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
     }
     return chain.Clamp(out);
   };
+  auto tip_error = [&](const LegVector& x) { return (target - chain.TipPose(x).translation()).norm(); };
   IkResult r;
   for (int it = 0; it <= iterations; ++it) {
     // errors at q
@@ -51,11 +58,11 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
     if (it == iterations) break;
 
     // a joint held at its (margin) limit that the step would push further is taken out of
-    // both tasks and the step solved again: clamping alone makes the solution chatter at the
+    // every task and the step solved again: clamping alone makes the solution chatter at the
     // edge of the workspace
-    Eigen::Matrix<double, 6, kLegJoints> j6 = chain.Jacobian(q);
+    Eigen::Matrix<double, 6, kLegJoints> j6 = chain.Jacobian(f);
     Eigen::Matrix<bool, kLegJoints, 1> locked = Eigen::Matrix<bool, kLegJoints, 1>::Constant(false);
-    LegVector dq = LegVector::Zero();
+    LegVector dq_position = LegVector::Zero(), dq_lower = LegVector::Zero();
     for (int pass = 0; pass < kLegJoints; ++pass) {
       Eigen::Matrix<double, 6, kLegJoints> j = j6;
       for (int i = 0; i < kLegJoints; ++i) {
@@ -64,19 +71,35 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
       // primary task: position
       Mat35 jp = j.topRows<3>();
       Eigen::Matrix<double, kLegJoints, 3> jp_pinv = DampedPinv(jp, damping);
-      dq = jp_pinv * ep;
+      dq_position = jp_pinv * ep;
+      Mat55 null = Mat55::Identity() - jp_pinv * jp;
+      dq_lower.setZero();
       // secondary task: the tarsus direction, in the null space of the position task. More
       // damping: its Jacobian is in radian per radian, and near the stretched (singular)
       // configurations its null-space projection is ill conditioned
       if (target_direction) {
-        Mat55 null = Mat55::Identity() - jp_pinv * jp;
         Eigen::Matrix3d proj = Eigen::Matrix3d::Identity() - axis * axis.transpose();
         Mat35 jd = proj * j.bottomRows<3>();
         Eigen::Vector3d ed = axis.cross(dir);
         Mat35 jdn = jd * null;
-        dq += DampedPinv(jdn, 5 * damping) * (ed - jd * dq);
+        Eigen::Matrix<double, kLegJoints, 3> jdn_pinv = DampedPinv(jdn, 5 * damping);
+        dq_lower = jdn_pinv * (ed - jd * dq_position);
+        // what the direction task leaves free (it is damped: where it is ill conditioned, that
+        // is most of the position task's null space)
+        null = (Mat55::Identity() - jdn_pinv * jdn) * null;
+      }
+      // lowest task: the posture, a bounded pull towards the reference configuration
+      if (posture) {
+        LegVector pull = (posture->gain * (posture->q - q))
+                             .cwiseMax(-posture->max_step_rad)
+                             .cwiseMin(posture->max_step_rad);
+        for (int i = 0; i < kLegJoints; ++i) {
+          if (locked[i]) pull[i] = 0;
+        }
+        dq_lower += null * pull;
       }
       bool changed = false;
+      LegVector dq = dq_position + dq_lower;
       for (int i = 0; i < kLegJoints; ++i) {
         bool at_lo = q[i] <= lo[i] + 1e-9 && dq[i] < 0;
         bool at_hi = q[i] >= hi[i] - 1e-9 && dq[i] > 0;
@@ -88,9 +111,24 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
       if (!changed) break;
     }
     for (int i = 0; i < kLegJoints; ++i) {
-      if (locked[i]) dq[i] = 0;
+      if (locked[i]) dq_position[i] = dq_lower[i] = 0;
     }
-    q = clamp(q, q + dq);
+    // the position task first: the lower tasks' step is halved until the tip ends no further
+    // off than the position step alone leaves it (within the slack), or dropped
+    const LegVector q_position = clamp(q, q + dq_position);
+    LegVector next = q_position;
+    if (dq_lower.squaredNorm() > 0) {
+      const double bound = tip_error(q_position) + kPositionSlack;
+      double alpha = 1.0;
+      for (int b = 0; b <= kBacktracks; ++b, alpha *= 0.5) {
+        LegVector candidate = clamp(q, q + dq_position + alpha * dq_lower);
+        if (tip_error(candidate) <= bound) {
+          next = candidate;
+          break;
+        }
+      }
+    }
+    q = next;
   }
   r.converged = r.position_error_m < 1e-4 && (!target_direction || r.direction_error_rad < 1e-3);
   return r;

@@ -33,7 +33,7 @@ ServoConfig LoadServoConfig(const std::string& path) {
   if (c.velocity_feedforward > 1) r.Fail(r.Key("velocity_feedforward"), "must be within [0, 1]");
   c.effort_mapping = OneOf(r, r.Key("effort_mapping"),
                            r.Get<std::string>("effort_mapping", "a string", c.effort_mapping),
-                           std::vector<std::string>{"present_load", "present_current"});
+                           std::vector<std::string>{"present_current", "torque_proportional"});
   c.effort_full_scale = positive("effort_full_scale", c.effort_full_scale);
   c.torque_constant_nm_per_a = positive("torque_constant_nm_per_a", c.torque_constant_nm_per_a);
   c.effort_quantum = NonNegative(r, r.Key("effort_quantum"),
@@ -48,6 +48,9 @@ ServoConfig LoadServoConfig(const std::string& path) {
   }
   c.bus_period_s = positive("bus_period_s", c.bus_period_s);
   c.shutdown_effort = positive("shutdown_effort", c.shutdown_effort);
+  c.shutdown_persistence_s = NonNegative(
+      r, r.Key("shutdown_persistence_s"),
+      r.Get<double>("shutdown_persistence_s", "a number", c.shutdown_persistence_s));
   r.Finish();
   top.Finish();
   return c;

@@ -15,6 +15,7 @@ ServoBank::ServoBank(int count, const scenario::ServoConfig& config)
       peak_abs_(count, 0.0),
       shutdown_(count, false),
       overload_shutdown_(count, false),
+      over_s_(count, 0.0),
       position_(count, 0.0),
       fresh_(count, true) {}
 
@@ -35,6 +36,7 @@ void ServoBank::Reset(const std::vector<double>& positions, uint64_t seed) {
   std::fill(peak_abs_.begin(), peak_abs_.end(), 0.0);
   std::fill(shutdown_.begin(), shutdown_.end(), false);
   std::fill(overload_shutdown_.begin(), overload_shutdown_.end(), false);
+  std::fill(over_s_.begin(), over_s_.end(), 0.0);
   std::fill(fresh_.begin(), fresh_.end(), true);
   for (int i = 0; i < count(); ++i) goal_[i] = position_[i] = positions.at(i);
   pipeline_.assign(config_.reading_latency_cycles, std::vector<double>(count(), 0.0));
@@ -48,7 +50,7 @@ void ServoBank::SetGoal(int i, double position, double velocity) {
   goal_velocity_[i] = velocity;
 }
 
-void ServoBank::Update(const double* q, const double* qd, double* torque_out) {
+void ServoBank::Update(const double* q, const double* qd, double* torque_out, double dt_s) {
   const double stall = config_.stall_torque_nm;
   const double w0 = config_.no_load_speed_rad_s;
   for (int i = 0; i < count(); ++i) {
@@ -72,7 +74,12 @@ void ServoBank::Update(const double* q, const double* qd, double* torque_out) {
     effort_[i] = e;
     if (std::abs(e) > std::abs(cycle_peak_[i])) cycle_peak_[i] = e;
     peak_abs_[i] = std::max(peak_abs_[i], std::abs(e));
-    if (std::abs(e) >= config_.shutdown_effort) shutdown_[i] = overload_shutdown_[i] = true;
+    // a persistent overload trips it (ROBOTIS: "persistent load that exceeds maximum output"),
+    // a spike shorter than the persistence time does not
+    over_s_[i] = std::abs(e) >= config_.shutdown_effort ? over_s_[i] + dt_s : 0.0;
+    if (over_s_[i] >= config_.shutdown_persistence_s - 1e-12) {
+      shutdown_[i] = overload_shutdown_[i] = true;
+    }
   }
 }
 

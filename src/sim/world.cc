@@ -357,7 +357,7 @@ void Simulation::Step() {
     q_[k] = d->qpos[index_.qpos[k]];
     qd_[k] = d->qvel[index_.dof[k]];
   }
-  servos_.Update(q_.data(), qd_.data(), tau_.data());
+  servos_.Update(q_.data(), qd_.data(), tau_.data(), model_->opt.timestep);
   for (int k = 0; k < 30; ++k) d->ctrl[index_.actuator[k]] = tau_[k];
   mj_step(model_.get(), d);
 }

@@ -237,10 +237,17 @@ TEST(Surfaces, ShippedFileOrdersFrictionAsThePaper) {
 
 TEST(ServoConfig, ShippedFileAndEffortScale) {
   ServoConfig c = LoadServoConfig(test::Source("models/weaver/servos.yaml"));
-  EXPECT_EQ(c.effort_mapping, "present_load");
-  // the paper's threshold and shutdown on the MX-106 load scale (ROBOT.md)
+  EXPECT_EQ(c.effort_mapping, "present_current");
+  // the paper's threshold and shutdown as the MX-106's current in mA (ROBOT.md): 5.17 and
+  // 5.65 N m at kt 1.615 N m/A, one register count 4.5 mA
+  EXPECT_NEAR(c.TorqueFromEffort(3200), 5.17, 0.01);
+  EXPECT_NEAR(c.TorqueFromEffort(3500), 5.65, 0.01);
+  EXPECT_NEAR(c.EffortFromTorque(c.stall_torque_nm), 5201, 1);
+  EXPECT_DOUBLE_EQ(c.effort_quantum, 4.5);
+  EXPECT_GT(c.shutdown_persistence_s, 0.0);
+  // the what-if: effort proportional to the torque, 4603 at stall
+  c.effort_mapping = "torque_proportional";
   EXPECT_NEAR(c.TorqueFromEffort(3200), 5.84, 0.01);
-  EXPECT_NEAR(c.TorqueFromEffort(3500), 6.39, 0.01);
   EXPECT_NEAR(c.EffortFromTorque(c.stall_torque_nm), 4603, 1e-9);
 }
 

@@ -41,7 +41,7 @@ class ArmAgainstWall : public ::testing::Test {
     for (int i = 0; i < steps; ++i) {
       if (i % 10 == 0) servo_.BusCycle();
       double q = data_->qpos[0], qd = data_->qvel[0], tau = 0;
-      servo_.Update(&q, &qd, &tau);
+      servo_.Update(&q, &qd, &tau, 0.001);
       data_->ctrl[0] = tau;
       torque_ = tau;
       mj_step(model_.get(), data_.get());
@@ -105,18 +105,53 @@ TEST(ServoBank, PeakHoldAndOneCycleLatency) {
   double q = 0, qd = 0, tau = 0;
   // cycle 1: a single 1-step spike among zero-torque steps
   s.SetGoal(0, 0.0);
-  for (int i = 0; i < 4; ++i) s.Update(&q, &qd, &tau);
+  for (int i = 0; i < 4; ++i) s.Update(&q, &qd, &tau, 0.001);
   s.SetGoal(0, 0.05);  // 4 N m for one step
-  s.Update(&q, &qd, &tau);
+  s.Update(&q, &qd, &tau, 0.001);
   double spike = c.EffortFromTorque(tau);
   s.SetGoal(0, 0.0);
-  for (int i = 0; i < 5; ++i) s.Update(&q, &qd, &tau);
+  for (int i = 0; i < 5; ++i) s.Update(&q, &qd, &tau, 0.001);
   s.BusCycle();
   EXPECT_DOUBLE_EQ(s.reading(0), 0.0) << "one cycle late: nothing yet";
-  for (int i = 0; i < 10; ++i) s.Update(&q, &qd, &tau);
+  for (int i = 0; i < 10; ++i) s.Update(&q, &qd, &tau, 0.001);
   s.BusCycle();
   EXPECT_NEAR(s.reading(0), spike, c.effort_quantum) << "the spike was held, not missed";
   EXPECT_NEAR(s.peak_abs_effort(0), spike, 1e-9);
+}
+
+TEST(ServoBank, ASpikePassesASustainedOverloadShutsTheServoDown) {
+  scenario::ServoConfig c;  // the shipped defaults: 3500, held for 30 ms
+  ASSERT_GT(c.shutdown_persistence_s, 0.005);
+  const double dt = 0.001;
+  const int persist = static_cast<int>(std::lround(c.shutdown_persistence_s / dt));
+  ServoBank s(1, c);
+  s.Reset({0.0}, 1);
+  double q = 0, qd = 0, tau = 0;
+  // a goal error that asks for 3600 (above the shutdown level), at rest
+  const double over = c.TorqueFromEffort(3600) / c.kp_nm_per_rad;
+  auto hold = [&](double goal, int steps) {
+    s.SetGoal(0, goal);
+    for (int i = 0; i < steps; ++i) s.Update(&q, &qd, &tau, dt);
+  };
+  // a spike one step short of the persistence time, then relief: still on
+  hold(over, persist - 1);
+  EXPECT_NEAR(c.EffortFromTorque(tau), 3600, 1e-6);
+  EXPECT_FALSE(s.shutdown(0));
+  hold(0.0, 1);
+  // the count starts again: persist - 1 steps more are still not enough
+  hold(over, persist - 1);
+  EXPECT_FALSE(s.shutdown(0)) << "the persistence counts an unbroken overload";
+  hold(over, 1);
+  EXPECT_TRUE(s.shutdown(0)) << "an overload held for the persistence time";
+  EXPECT_TRUE(s.overload_shutdown(0));
+  hold(over, 1);
+  EXPECT_DOUBLE_EQ(tau, 0.0) << "torque off";
+  // just under the shutdown level, held for a second: stays on
+  ServoBank t(1, c);
+  t.Reset({0.0}, 1);
+  t.SetGoal(0, c.TorqueFromEffort(3490) / c.kp_nm_per_rad);
+  for (int i = 0; i < 1000; ++i) t.Update(&q, &qd, &tau, dt);
+  EXPECT_FALSE(t.shutdown(0));
 }
 
 TEST(ServoBank, TorqueSpeedLine) {
@@ -127,13 +162,13 @@ TEST(ServoBank, TorqueSpeedLine) {
   s.SetGoal(0, 10.0);  // full duty
   double q = 0, tau = 0;
   double qd = 0;
-  s.Update(&q, &qd, &tau);
+  s.Update(&q, &qd, &tau, 0.001);
   EXPECT_NEAR(tau, c.stall_torque_nm, 1e-9) << "stall torque at rest";
   qd = c.no_load_speed_rad_s;
-  s.Update(&q, &qd, &tau);
+  s.Update(&q, &qd, &tau, 0.001);
   EXPECT_NEAR(tau, 0.0, 1e-9) << "no torque left at the no-load speed";
   qd = c.no_load_speed_rad_s / 2;
-  s.Update(&q, &qd, &tau);
+  s.Update(&q, &qd, &tau, 0.001);
   EXPECT_NEAR(tau, c.stall_torque_nm / 2, 1e-9);
 }
 
@@ -146,7 +181,7 @@ TEST(ServoBank, SameSeedSameReadings) {
     double q[3] = {0, 0, 0}, qd[3] = {0, 0, 0}, tau[3];
     for (int k = 0; k < 3; ++k) s.SetGoal(k, 0.01 * (k + 1));
     for (int i = 0; i < 50; ++i) {
-      s.Update(q, qd, tau);
+      s.Update(q, qd, tau, 0.001);
       if (i % 10 == 9) {
         s.BusCycle();
         for (int k = 0; k < 3; ++k) out.push_back(s.reading(k));
@@ -169,7 +204,7 @@ struct HeldBank {
   }
   void Cycle(int i) {
     for (int k = 0; k < 3; ++k) q[k] = 1e-4 * i;  // the joints creep, so positions change
-    for (int s = 0; s < 10; ++s) bank.Update(q, qd, tau);
+    for (int s = 0; s < 10; ++s) bank.Update(q, qd, tau, 0.001);
     bank.BusCycle(q);
   }
 };

@@ -23,6 +23,11 @@ struct StanceParams {
   double max_shift_m = 0.06;         // metre: cap on the torso shift
   double lift_height_m = 0.10;       // metre: a lifted tip rises this far above its stance
   double lift_inward_m = 0.03;       // metre: and moves this far towards its mount
+  // the tracking IK's posture task: each leg is pulled towards its stance configuration inside
+  // what the tip position and the tarsus direction leave free, so that a leg that was pushed
+  // somewhere and brought back returns on the branch it left on (gain 0: no posture task)
+  double posture_gain = 0.05;         // share of the configuration error per IK iteration
+  double posture_max_step_rad = 0.002;  // radian per IK iteration and joint
 };
 
 class StanceController {

@@ -103,14 +103,28 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& seed,
                  const IkOptions& options = IkOptions());
 
+// The tracking IK's lowest-priority task: a pull towards a reference configuration (the
+// leg's stance), inside what the position and direction tasks leave free.
+struct Posture {
+  LegVector q = LegVector::Zero();  // radian: the reference configuration
+  double gain = 0.05;               // share of the error taken per iteration
+  double max_step_rad = 0.002;      // radian per iteration and joint
+};
+
 // IK for following a trajectory: a few prioritised damped least squares steps from the previous
-// solution, position first and the tarsus direction in the position task's null space, no
-// restarts. Continuous in the target (no jump to another branch of the solution), so that a
-// servo following the result at 100 Hz sees no step; outside the workspace it stays at the
-// closest configuration it reaches. (SolveIk is the global solver, with restarts.)
+// solution, position first, then the tarsus direction in the position task's null space, then
+// (when given) the posture, no restarts. The position task has strict priority: the step of
+// the lower tasks is backtracked (halved, up to 6 times, then dropped) until the tip ends no
+// further from the target than the position step alone leaves it, because the null space of
+// the position Jacobian is only first order and a large direction step leaves it. Without the
+// posture the redundant motion is free to wander (a leg pushed and brought back can come back
+// on another branch); the posture keeps it near the reference. Continuous in the target (no
+// jump to another branch of the solution), so that a servo following the result at 100 Hz sees
+// no step; outside the workspace it stays at the closest configuration it reaches. (SolveIk is
+// the global solver, with restarts.)
 IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target_position,
                  const Eigen::Vector3d* target_direction, const LegVector& previous,
-                 int iterations = 8, double damping = 0.02);
+                 int iterations = 8, double damping = 0.02, const Posture* posture = nullptr);
 
 // Where a leg's tip can get to, closest to a point: for planning a trajectory that stays within
 // the leg's reach (the paper's rule: beyond it, follow the behaviour as closely as the leg can).

@@ -12,14 +12,18 @@ struct ServoConfig {
   double no_load_speed_rad_s = 2.356;     // radian per second
   double kp_nm_per_rad = 80;              // newton metre per radian of position error
   double velocity_feedforward = 1.0;      // 0..1
-  std::string effort_mapping = "present_load";
-  double effort_full_scale = 4603;        // effort at stall torque (present_load) ...
-  double torque_constant_nm_per_a = 1.615;  // ... or 1000 * tau / kt (present_current)
+  // "present_current": the current register in mA, 1000 * tau / kt (the paper's effort);
+  // "torque_proportional": effort_full_scale * tau / stall (a what-if, no register's scale)
+  std::string effort_mapping = "present_current";
+  double torque_constant_nm_per_a = 1.615;  // newton metre per ampere (present_current)
+  double effort_full_scale = 4603;          // effort at stall torque (torque_proportional)
   double effort_quantum = 4.5;            // effort per register count
   double effort_noise_counts = 2.0;       // reading noise, register counts (1 sigma)
   int reading_latency_cycles = 1;
   double bus_period_s = 0.01;             // second
   double shutdown_effort = 3500;
+  // second: how long the load must stay at or above shutdown_effort before the servo shuts down
+  double shutdown_persistence_s = 0.03;
 
   // effort on the paper's scale for a motor torque
   double EffortFromTorque(double torque_nm) const;

@@ -23,9 +23,10 @@ class ServoBank {
   void SetGoal(int i, double position, double velocity = 0.0);
   double goal(int i) const { return goal_[i]; }
 
-  // one physics step: the motor torque of every servo from its joint's position and velocity.
-  // Samples the load (peak hold) and trips the shutdown.
-  void Update(const double* q, const double* qd, double* torque_out);
+  // one physics step of dt_s seconds: the motor torque of every servo from its joint's
+  // position and velocity. Samples the load (peak hold) and trips the shutdown when the load
+  // has stayed at or above the shutdown effort for the persistence time.
+  void Update(const double* q, const double* qd, double* torque_out, double dt_s);
 
   // faults injected on the bus (scenario `faults.servos`): extra reading noise, lost status
   // packets; drawn from their own stream so that a fault-free trial is unchanged
@@ -68,6 +69,7 @@ class ServoBank {
   std::vector<double> reading_;
   std::vector<double> peak_abs_;
   std::vector<bool> shutdown_, overload_shutdown_;
+  std::vector<double> over_s_;        // second: how long the load has been at shutdown level
   std::vector<double> position_;
   std::vector<bool> fresh_;
   double extra_noise_counts_ = 0, dropout_fraction_ = 0;
