@@ -84,7 +84,7 @@ JointArray ManipulationController::Solve(const Eigen::Vector2d& shift,
 
 void ManipulationController::Abandon(double t, const JointArray& positions) {
   // hold where the legs are: goals at the measured positions, nothing fed forward, so the load
-  // falls this cycle; the return starts from there
+  // falls this cycle; the return starts from there, first backing off along the push's reverse
   for (int leg : legs_) {
     for (int j = 0; j < 5; ++j) {
       last_goals_[leg * 5 + j] = positions[leg * 5 + j];
@@ -92,10 +92,17 @@ void ManipulationController::Abandon(double t, const JointArray& positions) {
       trim_[leg * 5 + j] = 0;
     }
   }
-  StartReturn(t, positions);
+  Eigen::Vector3d back_off = Eigen::Vector3d::Zero();
+  if (!plans_.empty() && params_.back_off_m > 0) {
+    Eigen::Vector3d v = plans_[0].trajectory.Sample(clock_).velocity;
+    v.z() = 0;
+    if (v.norm() > 1e-3) back_off = -params_.back_off_m * v.normalized();
+  }
+  StartReturn(t, positions, back_off);
 }
 
-void ManipulationController::StartReturn(double t, const JointArray& positions) {
+void ManipulationController::StartReturn(double t, const JointArray& positions,
+                                         const Eigen::Vector3d& back_off) {
   returns_.clear();
   Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
   for (int leg : legs_) {
@@ -106,7 +113,7 @@ void ManipulationController::StartReturn(double t, const JointArray& positions) 
     Eigen::Vector3d mount = stance_.kinematics().leg(leg).mount().translation();
     returns_.push_back(legipulation::ReturnToStance(from, stance_.stance_tips()[leg] - s3,
                                                     params_.limits, params_.return_lift_m,
-                                                    &mount));
+                                                    &mount, 0.08, back_off));
   }
   phase_ = Phase::kReturn;
   phase_start_ = t;
@@ -129,27 +136,45 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
     return std::find(legs_.begin(), legs_.end(), k / 5) != legs_.end();
   };
   const double dt = last_t_ >= 0 ? t - last_t_ : 0;
+  const auto& threshold = params_.overload_threshold;
   // the manipulating legs' trim: what the encoders read short of last cycle's goal (which is
-  // where the joints should be now), integrated while the legs follow their trajectories
+  // where the joints should be now), integrated while the legs follow their trajectories, but
+  // not while the joint's load is in the caution band (it would wind up against an obstacle)
   if ((phase_ == Phase::kMotion || phase_ == Phase::kReturn) && dt > 0 &&
       params_.trim_time_constant_s > 0) {
     for (int leg : legs_) {
       for (int j = 0; j < 5; ++j) {
         const int k = leg * 5 + j;
+        if (std::abs(efforts[k]) >= params_.caution_frac * threshold[j]) continue;
         trim_[k] = std::clamp(trim_[k] + dt / params_.trim_time_constant_s *
                                              (last_goals_[k] - positions[k]),
                               -params_.trim_max_rad, params_.trim_max_rad);
       }
     }
   }
-  // overload: abandon the motion at once, before a servo reaches its shutdown
+  // overload: abandon the motion at once, before a servo reaches its shutdown; the supporting
+  // legs are watched too
+  std::vector<int> watched = legs_;
+  if (params_.watch_supporting) {
+    for (int l = 0; l < 6; ++l) {
+      if (std::find(legs_.begin(), legs_.end(), l) == legs_.end()) watched.push_back(l);
+    }
+  }
   bool aborted = false;
   if (phase_ == Phase::kMotion && !overload_) {
-    overload_ = monitor_.Check(t, efforts, legs_);
+    overload_ = monitor_.Check(t, efforts, watched);
     if (overload_) {
       Abandon(t, positions);
       aborted = true;
     }
+  }
+  // near the threshold the legs' clock slows: the load rises slowly where it would otherwise
+  // overshoot the threshold by what a late reading lets through
+  double feed = 1.0;
+  if (phase_ == Phase::kMotion && params_.caution_frac < 1) {
+    const double ratio = monitor_.LoadRatio(efforts, watched);
+    const double left = std::clamp((1.0 - ratio) / (1.0 - params_.caution_frac), 0.0, 1.0);
+    feed = std::max(params_.min_feed, left * left);
   }
   auto enter = [&](Phase p) {
     phase_ = p;
@@ -244,7 +269,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
 
   // advance the legs' clock by dt, or less when a goal would move too fast
   double err = 0;
-  double step = dt;
+  double step = dt * feed;
   out.goals = goals_at(clock_ + step, &out.desired_tips, &err);
   for (int i = 0; i < 4 && dt > 0 && fastest(out.goals) > params_.max_joint_speed_radps; ++i) {
     step = std::max(0.1 * dt, step * 0.95 * params_.max_joint_speed_radps / fastest(out.goals));
@@ -271,6 +296,27 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
     double v = dt > 0 && !aborted ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
     ff_velocity_[k] += alpha * (v - ff_velocity_[k]);
     out.goal_velocity[k] = ff_velocity_[k];
+  }
+  // the load cap, at stall: position error (with the trim) first, then the fed-forward velocity
+  const scenario::ServoConfig& sv = params_.servo;
+  if (sv.stall_torque_nm > 0 && sv.kp_nm_per_rad > 0 &&
+      (phase_ == Phase::kMotion || phase_ == Phase::kReturn)) {
+    const double nm_per_radps = sv.stall_torque_nm * sv.velocity_feedforward / sv.no_load_speed_rad_s;
+    for (int leg : legs_) {
+      for (int j = 0; j < 5; ++j) {
+        const int k = leg * 5 + j;
+        if (bus.hardware_error[k]) continue;
+        const double cap = params_.stall_cap_frac * sv.TorqueFromEffort(threshold[j]);
+        const double reach = cap / sv.kp_nm_per_rad;
+        out.goals[k] = std::clamp(out.goals[k], positions[k] - reach - trim_[k],
+                                  positions[k] + reach - trim_[k]);
+        const double p = sv.kp_nm_per_rad * (out.goals[k] + trim_[k] - positions[k]);
+        if (nm_per_radps > 0) {
+          out.goal_velocity[k] = std::clamp(out.goal_velocity[k], (-cap - p) / nm_per_radps,
+                                            (cap - p) / nm_per_radps);
+        }
+      }
+    }
   }
   last_goals_ = out.goals;  // the IK's goals: the next cycle's seed, untrimmed
   // the trim fades out over the torso's unshift (the leg is back on the ground)

@@ -365,6 +365,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
     control::ManipulationParams mp;
     mp.overload_threshold = s.overload_threshold;
     mp.not_supporting = unusable;
+    mp.servo = servo;
     control::ManipulationController ctl(stance, behaviour, legs, view, mp);
     overlay.selected_key_point = behaviour.key_point - 1;
     overlay.planned_path_m.clear();
@@ -396,12 +397,16 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
     if (!o.log_dir.empty() && !log.is_open()) {
       std::filesystem::create_directories(o.log_dir);
       log.open(o.log_dir + "/timeseries.csv");
-      log << "sim_time,attempt,phase,segment,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z";
+      log << "sim_time,attempt,phase,segment,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z,"
+             "ik_error_m";
       for (int k = 0; k < 30; ++k) {
         log << ",effort_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
       }
       for (int k = 0; k < 30; ++k) {
         log << ",q_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
+      }
+      for (int k = 0; k < 30; ++k) {
+        log << ",goal_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
       }
       log << "\n";
     }
@@ -468,8 +473,10 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
               << out.segment << "," << kinematics::LegNames()[legs[0]];
           for (int i = 0; i < 3; ++i) log << "," << desired0[i];
           for (int i = 0; i < 3; ++i) log << "," << actual0[i];
+          log << "," << out.ik_error_m;
           for (int k = 0; k < 30; ++k) log << "," << eff[k];
           for (int k = 0; k < 30; ++k) log << "," << pos[k];
+          for (int k = 0; k < 30; ++k) log << "," << out.goals[k];
           log << "\n";
         }
       }

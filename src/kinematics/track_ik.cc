@@ -23,10 +23,12 @@ Eigen::Matrix<double, kLegJoints, 3> DampedPinv(const Mat35& j, double damping) 
 IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
                  const Eigen::Vector3d* target_direction, const LegVector& previous,
                  int iterations, double damping, const Posture* posture) {
-  // metre: how much further from the target than the position step alone the lower tasks may
-  // leave the tip in one iteration. Their step leaves the position task's null space only at
-  // second order, and the next iteration's position step takes that back; a bound of zero would
-  // stall the direction task wherever the tip is already on its target.
+  // metre: the lower tasks may leave the tip this far from the target, or no further than the
+  // position step alone leaves it where that is further. Their step leaves the position task's
+  // null space only at second order, and the next iteration's position step takes that back; a
+  // bound of zero would stall the direction task wherever the tip is already on its target,
+  // and a slack on top of the position step's error would let the error creep at the edge of
+  // the workspace, where the position step cannot take it back.
   constexpr double kPositionSlack = 2e-4;
   constexpr int kBacktracks = 6;
   Eigen::Vector3d dir = target_direction ? target_direction->normalized() : Eigen::Vector3d::Zero();
@@ -113,12 +115,12 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
     for (int i = 0; i < kLegJoints; ++i) {
       if (locked[i]) dq_position[i] = dq_lower[i] = 0;
     }
-    // the position task first: the lower tasks' step is halved until the tip ends no further
-    // off than the position step alone leaves it (within the slack), or dropped
+    // the position task first: the lower tasks' step is halved until the tip ends within the
+    // slack or no further off than the position step alone leaves it, or dropped
     const LegVector q_position = clamp(q, q + dq_position);
     LegVector next = q_position;
     if (dq_lower.squaredNorm() > 0) {
-      const double bound = tip_error(q_position) + kPositionSlack;
+      const double bound = std::max(tip_error(q_position), kPositionSlack);
       double alpha = 1.0;
       for (int b = 0; b <= kBacktracks; ++b, alpha *= 0.5) {
         LegVector candidate = clamp(q, q + dq_position + alpha * dq_lower);

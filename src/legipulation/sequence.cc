@@ -1,5 +1,6 @@
 #include "legi/legipulation/sequence.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -85,27 +86,39 @@ LegPlan BuildLegPlan(const scenario::BehaviourSpec& b, int leg, const ObstacleVi
 
 trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::Vector3d& stance_tip,
                                       const trajectory::MotionLimits& limits, double lift_m,
-                                      const Eigen::Vector3d* mount, double bow_m) {
-  // straight up, then a quadratic over to a point above the stance tip, then down onto it
-  Eigen::Vector3d up = from + Eigen::Vector3d(0, 0, lift_m);
+                                      const Eigen::Vector3d* mount, double bow_m,
+                                      const Eigen::Vector3d& back_off) {
+  // (back off,) straight up, then a quadratic over to a point above the stance tip, then down
+  // onto it
+  std::vector<trajectory::Segment> segs;
+  Eigen::Vector3d start = from;
+  if (back_off.norm() > 1e-3) {
+    trajectory::Segment b;
+    b.name = "back_off";
+    b.order = 1;
+    b.end = start = from + back_off;
+    segs.push_back(b);
+  }
+  Eigen::Vector3d up = start + Eigen::Vector3d(0, 0, lift_m);
   Eigen::Vector3d above = stance_tip + Eigen::Vector3d(0, 0, lift_m);
-  std::vector<trajectory::Segment> segs(3);
-  segs[0].name = "return_up";
-  segs[0].order = 1;
-  segs[0].end = up;
-  segs[1].name = "return_over";
-  segs[1].order = 2;
-  segs[1].end = above;
+  segs.resize(segs.size() + 3);
+  trajectory::Segment* rs = &segs[segs.size() - 3];
+  rs[0].name = "return_up";
+  rs[0].order = 1;
+  rs[0].end = up;
+  rs[1].name = "return_over";
+  rs[1].order = 2;
+  rs[1].end = above;
   Eigen::Vector3d mid = 0.5 * (up + above) + Eigen::Vector3d(0, 0, 0.02);
   if (mount) {
     Eigen::Vector3d out(mid.x() - mount->x(), mid.y() - mount->y(), 0);
     if (out.norm() > 1e-6) mid += bow_m * out.normalized();
   }
-  segs[1].desired_points = {mid};
-  segs[1].desired_t = {0.5};
-  segs[2].name = "return_down";
-  segs[2].order = 1;
-  segs[2].end = stance_tip;
+  rs[1].desired_points = {mid};
+  rs[1].desired_t = {0.5};
+  rs[2].name = "return_down";
+  rs[2].order = 1;
+  rs[2].end = stance_tip;
   for (auto& s : segs) s.end_orientation = TipDown();
   return trajectory::Trajectory::Build(from, TipDown(), segs, limits);
 }
@@ -122,6 +135,15 @@ std::optional<OverloadEvent> OverloadMonitor::Check(double time_s,
     }
   }
   return std::nullopt;
+}
+
+double OverloadMonitor::LoadRatio(const std::array<double, 30>& readings,
+                                  const std::vector<int>& legs) const {
+  double ratio = 0;
+  for (int leg : legs) {
+    for (int j = 0; j < 5; ++j) ratio = std::max(ratio, std::abs(readings[leg * 5 + j]) / threshold_[j]);
+  }
+  return ratio;
 }
 
 }  // namespace legi::legipulation

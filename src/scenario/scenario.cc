@@ -31,7 +31,11 @@ Object ReadObject(const YAML::Node& node, const std::string& file, const std::st
     Positive(r, r.Key("size_mm") + "[" + std::to_string(i) + "]", size[i]);
     o.size_m.push_back(size[i] * kMm);
   }
-  o.mass_kg = Positive(r, r.Key("mass_kg"), r.Get<double>("mass_kg", "a number"));
+  o.fixed = r.Get<bool>("fixed", "true or false", false);
+  // a fixed object (a post, a wall) does not move, whatever pushes it: its mass is optional
+  o.mass_kg = o.fixed && !r.Has("mass_kg")
+                  ? 1.0
+                  : Positive(r, r.Key("mass_kg"), r.Get<double>("mass_kg", "a number"));
   if (!r.Has("position_mm")) r.Fail(r.Key("position_mm"), "missing (required)");
   std::vector<double> pos = Numbers(r, r.Node("position_mm"), r.Key("position_mm"));
   if (pos.size() != 2) r.Fail(r.Key("position_mm"), "expected [x, y]");

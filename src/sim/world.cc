@@ -157,9 +157,11 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
     body->SetAttribute("name", name.c_str());
     body->SetAttribute("pos", Fmt({p.x_m, p.y_m, z}).c_str());
     body->SetAttribute("euler", Fmt({0, 0, p.yaw_rad}).c_str());
-    tinyxml2::XMLElement* joint = doc.NewElement("freejoint");
-    joint->SetAttribute("name", name.c_str());
-    body->InsertEndChild(joint);
+    if (!o.fixed) {
+      tinyxml2::XMLElement* joint = doc.NewElement("freejoint");
+      joint->SetAttribute("name", name.c_str());
+      body->InsertEndChild(joint);
+    }
     tinyxml2::XMLElement* g = doc.NewElement("geom");
     g->SetAttribute("name", name.c_str());
     g->SetAttribute("type", scenario::ShapeName(o.shape));
@@ -183,8 +185,10 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
     g->SetAttribute("rgba", "0.8 0.55 0.3 1");
     body->InsertEndChild(g);
     worldbody->InsertEndChild(body);
-    qpos.insert(qpos.end(), {p.x_m, p.y_m, z, std::cos(p.yaw_rad / 2), 0, 0,
-                             std::sin(p.yaw_rad / 2)});
+    if (!o.fixed) {
+      qpos.insert(qpos.end(), {p.x_m, p.y_m, z, std::cos(p.yaw_rad / 2), 0, 0,
+                               std::sin(p.yaw_rad / 2)});
+    }
   }
 
   // feet and torso against the floor: explicit pairs with the rubber's friction

@@ -14,6 +14,7 @@
 
 #include "legi/control/stance.h"
 #include "legi/legipulation/sequence.h"
+#include "legi/scenario/robot_config.h"
 
 namespace legi::control {
 
@@ -24,6 +25,31 @@ struct ManipulationParams {
   // prototype (ROBOT.md: 0.12-0.18 m/s)
   trajectory::MotionLimits limits{0.15, 1.0, 1.5, 6.0};
   std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
+  // How the abort protects the servos (their shutdown, 3500, is close above the threshold, and
+  // a reading reaches the controller a bus cycle late, so against a rigid obstacle the load
+  // rises a few hundred past the threshold before an abort takes hold):
+  // - above caution_frac of its threshold on any watched joint, the manipulating legs' clock
+  //   slows with the square of the share of the band left below the threshold, down to
+  //   min_feed of real time, so that the load rises slowly when it nears the threshold; and
+  //   the joint's trim (below) stops integrating, so that it does not wind up against an
+  //   obstacle;
+  // - the supporting legs are watched against the same thresholds (they share the shutdown);
+  // - the manipulating legs' goals never ask a servo for more than stall_cap_frac of its
+  //   threshold's torque at stall: the position error (at the servo's gain) and the fed-forward
+  //   velocity (at the servo's torque-speed line) together, the error first. The reading then
+  //   crosses the threshold when the leg stalls against the obstacle, but the load cannot run
+  //   on past it while the reading is on its way (a joint pressed against an obstacle that
+  //   slips and sticks loses its back-EMF at once: a thousand in one bus cycle, faster than a
+  //   monitor of late readings sees). Uses `servo`, the servos' configuration (the
+  //   controller set their gains; the defaults are the shipped MX-106's); a stall torque of 0
+  //   turns the cap off;
+  // - after an abort the tip first backs off along the push's reverse by back_off_m.
+  double caution_frac = 0.8;
+  double min_feed = 0.05;
+  bool watch_supporting = true;
+  double back_off_m = 0.03;  // metre
+  double stall_cap_frac = 1.03;
+  scenario::ServoConfig servo{};
   double return_lift_m = 0.06;                 // metre: how far a returning tip rises first
   // radian per second: the fastest a goal may move. Near awkward configurations a bounded
   // tip speed can still ask for joint speeds beyond the servo (2.36 rad/s at no load); the
@@ -102,7 +128,9 @@ class ManipulationController {
   double max_ik_error_m() const { return max_ik_error_m_; }
 
  private:
-  void StartReturn(double t, const JointArray& positions);
+  // back_off: metre, body frame; the tip's first move (zero for none)
+  void StartReturn(double t, const JointArray& positions,
+                   const Eigen::Vector3d& back_off = Eigen::Vector3d::Zero());
   // the motion abandoned (overload or fault): hold at the measured positions, then return
   void Abandon(double t, const JointArray& positions);
   void BuildPlans(const std::vector<Eigen::Vector3d>& starts);

@@ -62,11 +62,14 @@ LegPlan BuildLegPlan(const scenario::BehaviourSpec& b, int leg, const ObstacleVi
 
 // Back to stance from wherever the tip is: up, over, and down onto the stance tip. The way
 // over bows away from the leg's mount (`mount`, body frame) by `bow_m`, so that the leg swings
-// round extended instead of folding close to the torso.
+// round extended instead of folding close to the torso. A non-zero `back_off` (metre, body
+// frame) is a straight first segment, "back_off", by that much: after an abandoned push, the
+// tip leaves the object along the push's reverse before it rises.
 trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::Vector3d& stance_tip,
                                       const trajectory::MotionLimits& limits,
                                       double lift_m = 0.06,
-                                      const Eigen::Vector3d* mount = nullptr, double bow_m = 0.08);
+                                      const Eigen::Vector3d* mount = nullptr, double bow_m = 0.08,
+                                      const Eigen::Vector3d& back_off = Eigen::Vector3d::Zero());
 
 // Watches the manipulating legs' effort readings every control cycle.
 struct OverloadEvent {
@@ -83,6 +86,8 @@ class OverloadMonitor {
   // the first reading of a watched leg at or over its threshold, if any
   std::optional<OverloadEvent> Check(double time_s, const std::array<double, 30>& readings,
                                      const std::vector<int>& legs) const;
+  // the largest |reading| / threshold over the watched legs' joints (1 at the threshold)
+  double LoadRatio(const std::array<double, 30>& readings, const std::vector<int>& legs) const;
   const std::array<double, 5>& threshold() const { return threshold_; }
 
  private:

@@ -30,6 +30,7 @@ struct Object {
   double x_m = 0.0, y_m = 0.0;  // centre on the floor, robot body frame
   double yaw_rad = 0.0;
   bool lying = false;           // cylinder on its side (axis along y at yaw 0)
+  bool fixed = false;           // welded to the floor: nothing moves it (mass_kg optional)
 
   // footprint half extents in the object's own frame (x, y), metre
   double HalfX() const;
