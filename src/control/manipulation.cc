@@ -29,7 +29,7 @@ ManipulationController::ManipulationController(const StanceController& stance,
                                                const legipulation::ObstacleView& obstacle,
                                                const ManipulationParams& params)
     : stance_(stance), behaviour_(behaviour), params_(params), legs_(legs),
-      monitor_(params.overload_threshold) {
+      monitor_(params.overload_threshold), support_monitor_(params.supporting_threshold) {
   // torso shift that keeps the remaining legs' support (one lifted leg, or the centroid of
   // what is left when both front legs work)
   bool all_support = true;
@@ -154,15 +154,16 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   }
   // overload: abandon the motion at once, before a servo reaches its shutdown; the supporting
   // legs are watched too
-  std::vector<int> watched = legs_;
+  std::vector<int> supporting;
   if (params_.watch_supporting) {
     for (int l = 0; l < 6; ++l) {
-      if (std::find(legs_.begin(), legs_.end(), l) == legs_.end()) watched.push_back(l);
+      if (std::find(legs_.begin(), legs_.end(), l) == legs_.end()) supporting.push_back(l);
     }
   }
   bool aborted = false;
   if (phase_ == Phase::kMotion && !overload_) {
-    overload_ = monitor_.Check(t, efforts, watched);
+    overload_ = monitor_.Check(t, efforts, legs_);
+    if (!overload_) overload_ = support_monitor_.Check(t, efforts, supporting);
     if (overload_) {
       Abandon(t, positions);
       aborted = true;
@@ -172,7 +173,8 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   // overshoot the threshold by what a late reading lets through
   double feed = 1.0;
   if (phase_ == Phase::kMotion && params_.caution_frac < 1) {
-    const double ratio = monitor_.LoadRatio(efforts, watched);
+    const double ratio = std::max(monitor_.LoadRatio(efforts, legs_),
+                                  support_monitor_.LoadRatio(efforts, supporting));
     const double left = std::clamp((1.0 - ratio) / (1.0 - params_.caution_frac), 0.0, 1.0);
     feed = std::max(params_.min_feed, left * left);
   }

@@ -33,7 +33,9 @@ struct ManipulationParams {
   //   min_feed of real time, so that the load rises slowly when it nears the threshold; and
   //   the joint's trim (below) stops integrating, so that it does not wind up against an
   //   obstacle;
-  // - the supporting legs are watched against the same thresholds (they share the shutdown);
+  // - the supporting legs are watched too (they share the shutdown), against
+  //   supporting_threshold (the paper's 3200; the scenario's threshold is the manipulating
+  //   legs');
   // - the manipulating legs' goals never ask a servo for more than stall_cap_frac of its
   //   threshold's torque at stall: the position error (at the servo's gain) and the fed-forward
   //   velocity (at the servo's torque-speed line) together, the error first. The reading then
@@ -47,6 +49,7 @@ struct ManipulationParams {
   double caution_frac = 0.8;
   double min_feed = 0.05;
   bool watch_supporting = true;
+  std::array<double, 5> supporting_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
   double back_off_m = 0.03;  // metre
   double stall_cap_frac = 1.03;
   scenario::ServoConfig servo{};
@@ -142,7 +145,7 @@ class ManipulationController {
   legipulation::ObstacleView obstacle_;  // at the shifted torso
   ManipulationParams params_;
   std::vector<int> legs_;
-  legipulation::OverloadMonitor monitor_;
+  legipulation::OverloadMonitor monitor_, support_monitor_;
   Eigen::Vector2d shift_ = Eigen::Vector2d::Zero();
   std::vector<legipulation::LegPlan> plans_;
   std::vector<trajectory::Trajectory> returns_;
