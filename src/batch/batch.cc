@@ -329,11 +329,17 @@ json LoadBaseline(const std::string& path) {
 
 int RunBatch(const BatchOptions& o) {
   // every scenario is read and checked before anything is written
-  if (o.inputs.empty()) throw InputError("batch", "", "no scenario given");
+  if (o.inputs.empty() && o.scenarios.empty()) throw InputError("batch", "", "no scenario given");
   if (o.jobs < 1) throw InputError("--jobs", "", "must be at least 1");
   if (o.trials < 0) throw InputError("--trials", "", "must be at least 1");
   std::vector<scenario::Scenario> scenarios;
   std::set<std::string> names;
+  for (const auto& s : o.scenarios) {
+    scenarios.push_back(s);
+    if (!names.insert(s.name).second) {
+      throw InputError(s.file, "name", "'" + s.name + "' is used by another scenario");
+    }
+  }
   for (const auto& in : o.inputs) {
     for (const auto& f : scenario::ScenarioFiles(in)) {
       scenarios.push_back(scenario::LoadScenario(f));
@@ -369,6 +375,7 @@ int RunBatch(const BatchOptions& o) {
   if (!o.resume && fs::exists(o.out + "/trials")) {
     throw InputError(o.out, "--out", "holds an earlier batch; pass --resume or another --out");
   }
+  if (o.before_writing) o.before_writing(scenarios);
   fs::create_directories(o.out);
 
   // J workers at a time

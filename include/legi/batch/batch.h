@@ -5,6 +5,7 @@
 // batch resumes where it stopped.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
@@ -16,6 +17,13 @@ namespace legi::batch {
 
 struct BatchOptions {
   std::vector<std::string> inputs;  // scenario files or folders
+  // scenarios already read (a sweep's variants), run before those of `inputs`; `run` reads each
+  // trial's scenario from its `file`
+  std::vector<scenario::Scenario> scenarios;
+  // called once every input is checked, just before the first file is written, with all the
+  // scenarios (a sweep writes its variants there and points their `file` at them); an
+  // InputError it throws is bad input as any other
+  std::function<void(std::vector<scenario::Scenario>&)> before_writing;
   int trials = 0;                   // 0: each scenario's own
   int jobs = 1;
   std::string out = "results/batch";
