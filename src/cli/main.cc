@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "legi/batch/batch.h"
+#include "legi/batch/sweep.h"
 #include "legi/common/error.h"
 #include "legi/common/paths.h"
 #include "legi/experiment/perceive.h"
@@ -82,6 +83,29 @@ int main(int argc, char** argv) {
   batch->add_option("--trial-timeout", bo.trial_timeout_s, "Seconds before a trial is killed")
       ->check(CLI::PositiveNumber)->capture_default_str();
 
+  // sweep
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "Run a scenario at every combination of values of some of its keys");
+  legi::batch::SweepOptions so;
+  std::string sweep_shard;
+  sweep->add_option("scenario", so.scenario, "Base scenario YAML file")->required();
+  sweep->add_option("--vary", so.vary,
+                    "KEY=VALUES: a dotted key of the scenario (objects.0.mass_kg, surface) and "
+                    "its values, a,b,c or start:stop:step (stop included when on the grid); "
+                    "repeat for the cartesian product")
+      ->required()
+      ->allow_extra_args(false);
+  sweep->add_option("--trials", so.trials, "Trials per variant (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--jobs", so.jobs, "Parallel worker processes")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  sweep->add_option("--out", so.out, "Output folder (variants/, trials/, results.json, "
+                                     "trials.csv, sweep.json)")->capture_default_str();
+  sweep->add_flag("--resume", so.resume, "Skip trials already in the output folder");
+  sweep->add_option("--shard", sweep_shard, "Run only trials with index % N == K (K/N)");
+  sweep->add_option("--trial-timeout", so.trial_timeout_s, "Seconds before a trial is killed")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+
   // merge
   CLI::App* merge = app.add_subcommand("merge", "Merge batch folders (shards) into one report");
   std::vector<std::string> m_inputs;
@@ -116,6 +140,13 @@ int main(int argc, char** argv) {
       if (!shard.empty()) std::tie(bo.shard_index, bo.shard_count) = legi::batch::ParseShard(shard);
       bo.executable = SelfPath();
       return legi::batch::RunBatch(bo);
+    }
+    if (*sweep) {
+      if (!sweep_shard.empty()) {
+        std::tie(so.shard_index, so.shard_count) = legi::batch::ParseShard(sweep_shard);
+      }
+      so.executable = SelfPath();
+      return legi::batch::RunSweep(so);
     }
     if (*merge) return legi::batch::Merge(m_inputs, m_out, m_baseline, m_junit);
     if (*perceive) {
