@@ -1,0 +1,6 @@
+# the sweep's values, keys and variants, and its statistics (no simulation)
+legi_add_test(sweep_test SOURCES sweep_values_test.cc sweep_stats_test.cc LIBS legi_batch)
+
+# `legipulate sweep` as a user runs it: bad input, and one small real sweep with --resume
+legi_add_test(sweep_cli_test SOURCES sweep_cli_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(sweep_cli_test legipulate)
