@@ -20,6 +20,14 @@ and from a batch's results.json (--results):
 
   success_table.md / success_table.png   success rates with Wilson 95% intervals.
 
+and from a `legipulate sweep`'s sweep.json (--sweep):
+
+  trip_mass.png             the rate of overload_abort (Wilson 95% bars) against the
+                            varied mass, one line per combination of the other varied
+                            keys (e.g. per surface), with the fitted logistic curve and
+                            x50 (its 95% interval as a bar at rate 0.5). A numeric key
+                            that is not a mass gives trip_<key>.png.
+
 Phases of Figure 9 and 12 (the paper's caption of Figure 9):
   A  phase "shift"                 leg from stance to manipulation mode
   B  segment "to_safe"             leg moves in front of the robot
@@ -30,6 +38,7 @@ Only the first attempt of a trial is used there (a retry repeats B-D).
 Usage:
   plot_results.py --runs results/figures/runs --results results/figures/batch/results.json \
                   --out results/figures
+  plot_results.py --sweep results/sweep/sweep.json --out results/figures
   plot_results.py --selftest
 
 Only numpy, matplotlib and the standard library are used.
@@ -598,6 +607,125 @@ def success_table(results_path, md_path, png_path):
     save(fig, png_path)
 
 
+def sweep_figure_names(keys):
+    """key -> PNG name: trip_mass.png for the one mass key, trip_<key>.png otherwise."""
+    def word(key):  # the last part of the key that is not an index
+        parts = [p for p in key.split(".") if not p.isdigit()]
+        return parts[-1] if parts else key
+    masses = [k for k in keys if "mass" in word(k)]
+    names = {}
+    for k in keys:
+        if len(masses) == 1 and k == masses[0]:
+            names[k] = "trip_mass.png"
+        else:
+            names[k] = "trip_%s.png" % "".join(c if c.isalnum() else "_" for c in k)
+    return names
+
+
+def _number(v):
+    return v if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+
+
+def sweep_plots(sweep_path, out_dir):
+    """One figure per numeric varied key of a sweep.json: the rate of overload_abort against it.
+    Returns the files written."""
+    data = read_json(sweep_path)
+    if (not isinstance(data, dict) or not isinstance(data.get("variants"), list) or
+            not isinstance(data.get("fits"), list)):
+        raise PlotError("%s: no \"variants\" and \"fits\" lists (is it a `legipulate sweep` "
+                        "sweep.json?)" % sweep_path)
+    variants = {}
+    for i, v in enumerate(data["variants"]):
+        if not isinstance(v, dict) or not isinstance(v.get("name"), str) or \
+                not isinstance(v.get("values"), dict):
+            raise PlotError("%s: variants[%d] lacks its name or values" % (sweep_path, i))
+        variants[v["name"]] = v
+    keys = []
+    for i, f in enumerate(data["fits"]):
+        if not isinstance(f, dict) or not isinstance(f.get("key"), str) or \
+                not isinstance(f.get("variants"), list):
+            raise PlotError("%s: fits[%d] lacks its key or variants" % (sweep_path, i))
+        if f["key"] not in keys:
+            keys.append(f["key"])
+    if not keys:
+        raise PlotError("%s: no fit (no numeric key was varied)" % sweep_path)
+    base = (data.get("base") or {}).get("name", "")
+    names = sweep_figure_names(keys)
+    written = []
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for key in keys:
+        fits = [f for f in data["fits"] if f["key"] == key]
+        fig, ax = plt.subplots(figsize=(8, 5))
+        xs_all = [_number(variants[n]["values"].get(key)) for f in fits for n in f["variants"]
+                  if n in variants]
+        xs_all = [x for x in xs_all if x is not None]
+        handles = []  # legend entries in the order of the combinations
+        for j, f in enumerate(fits):
+            colour = colours[j % len(colours)]
+            given = f.get("given") or {}
+            label = ", ".join("%s=%s" % (k, v) for k, v in given.items()) or base or key
+            pts = []
+            for name in f["variants"]:
+                v = variants.get(name)
+                if v is None:
+                    raise PlotError("%s: fits of %s name variant %s, which is not in "
+                                    "\"variants\"" % (sweep_path, key, name))
+                x, rate = _number(v["values"].get(key)), _number(v.get("overload_abort_rate"))
+                ci = v.get("overload_abort_wilson95")
+                if x is None:
+                    raise PlotError("%s: variant %s has no number for %s" % (sweep_path, name, key))
+                if rate is None or not isinstance(ci, list) or len(ci) != 2:
+                    continue  # no trial with an outcome
+                pts.append((x, rate, float(ci[0]), float(ci[1])))
+            pts.sort()
+            if pts:
+                x = np.array([p[0] for p in pts])
+                r = np.array([p[1] for p in pts])
+                err = np.clip(np.array([[p[1] - p[2] for p in pts], [p[3] - p[1] for p in pts]]),
+                              0, None)
+                handles.append(ax.errorbar(x, r, yerr=err, fmt="o", color=colour, capsize=4, ms=5,
+                                           label="%s (%d trials)" % (label, f.get("trials", 0))))
+            coef = f.get("coefficients")
+            x50 = _number(f.get("x50"))
+            if isinstance(coef, dict) and pts:
+                lo, hi = min(p[0] for p in pts), max(p[0] for p in pts)
+                pad = 0.05 * (hi - lo or 1.0)
+                grid = np.linspace(lo - pad, hi + pad, 400)
+                eta = float(coef["intercept"]) + float(coef["slope"]) * grid
+                handles += ax.plot(grid, 1.0 / (1.0 + np.exp(-np.clip(eta, -60, 60))), color=colour,
+                                   lw=1.2, label="  Firth logistic fit%s" %
+                                   (", separated" if f.get("separated") else ""))
+            if x50 is not None:
+                ci = f.get("x50_ci95") or [None, None]
+                lo = _number(ci[0]) if len(ci) > 0 else None
+                hi = _number(ci[1]) if len(ci) > 1 else None
+                ax.axvline(x50, color=colour, ls="--", lw=0.8)
+                # the interval as a bar (to the last value tried where it is unbounded), the
+                # lines' bars a little apart around rate 0.5
+                left = x50 - (lo if lo is not None else min(xs_all + [x50]))
+                right = (hi if hi is not None else max(xs_all + [x50])) - x50
+                handles.append(ax.errorbar(
+                    [x50], [0.5 + 0.025 * (j - (len(fits) - 1) / 2)],
+                    xerr=[[max(left, 0)], [max(right, 0)]], fmt="D", color=colour, capsize=5,
+                    ms=7, mfc="white", label="  x50 = %.3g, 95%% [%s, %s]" % (
+                        x50, "%.3g" % lo if lo is not None else "unbounded",
+                        "%.3g" % hi if hi is not None else "unbounded")))
+            elif f.get("reason"):
+                handles += ax.plot([], [], " ", label="  no x50: %s" % f["reason"])
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel(key)
+        ax.set_ylabel("rate of overload_abort (Wilson 95%)")
+        ax.grid(True, lw=0.3)
+        ax.legend(handles=handles, loc="best", fontsize=7)
+        ax.set_title("overload_abort against %s%s" % (key, " (%s)" % base if base else ""),
+                     fontsize=11)
+        fig.tight_layout()
+        path = os.path.join(out_dir, names[key])
+        save(fig, path)
+        written.append(path)
+    return written
+
+
 # ------------------------------------------------------------------ CLI
 
 
@@ -609,6 +737,9 @@ def main(argv=None):
                    help="run folders, or folders holding them (searched for timeseries.csv; "
                         "result.json beside it names the scenario)")
     p.add_argument("--results", metavar="FILE", help="a batch's results.json for the table")
+    p.add_argument("--sweep", metavar="FILE",
+                   help="a sweep's sweep.json: the rate of overload_abort against each numeric "
+                        "varied key (trip_mass.png for a mass)")
     p.add_argument("--out", metavar="DIR", default="results/figures",
                    help="output folder (default %(default)s)")
     p.add_argument("--object1", default="object1_carpet", metavar="SCENARIO",
@@ -622,8 +753,8 @@ def main(argv=None):
     a = p.parse_args(argv)
     if a.selftest:
         return selftest()
-    if not a.runs and not a.results:
-        p.error("give --runs DIR... and/or --results FILE")
+    if not a.runs and not a.results and not a.sweep:
+        p.error("give --runs DIR... and/or --results FILE and/or --sweep FILE")
     try:
         os.makedirs(a.out, exist_ok=True)
         written = []
@@ -649,6 +780,8 @@ def main(argv=None):
         if a.results:
             success_table(a.results, os.path.join(a.out, "success_table.md"),
                           os.path.join(a.out, "success_table.png"))
+        if a.sweep:
+            sweep_plots(a.sweep, a.out)
     except PlotError as e:
         print("plot_results: error: %s" % e, file=sys.stderr)
         return 2
@@ -700,6 +833,45 @@ def _synthetic_run(folder, scenario, trial, heavy, rng):
         result["overload"] = {"joint": "AL_coxat_joint", "effort": over[1], "time_s": over[0]}
     with open(os.path.join(folder, "result.json"), "w") as f:
         json.dump(result, f)
+
+
+def _synthetic_sweep():
+    """A sweep.json shaped like legipulate's: mass x surface (a separated fit, a smooth one, one
+    with no x50), and a position varied alone."""
+    variants, fits = [], []
+    masses = [0.4, 0.7, 1.0, 1.3, 1.6]
+    rates = {"carpet": [0, 0, 0, 1, 1], "marble": [0, 0.1, 0.45, 0.8, 1], "concrete": [0] * 5}
+    for surface, rs in rates.items():
+        names = []
+        for m, r in zip(masses, rs):
+            name = "box__surface=%s__mass_kg=%g" % (surface, m)
+            k = int(round(20 * r))
+            variants.append({"name": name, "values": {"surface": surface, "objects.0.mass_kg": m},
+                             "trials": 20, "overload_aborts": k, "overload_abort_rate": k / 20,
+                             "overload_abort_wilson95": list(wilson95(k, 20))})
+            names.append(name)
+        fit = {"key": "objects.0.mass_kg", "given": {"surface": surface}, "variants": names,
+               "trials": 100, "points": 5, "separated": surface == "carpet"}
+        if surface == "carpet":
+            fit.update(coefficients={"intercept": -40.0, "slope": 35.0}, x50=1.143,
+                       x50_ci95=[1.0, 1.3])
+        elif surface == "marble":
+            fit.update(coefficients={"intercept": -7.0, "slope": 7.0}, x50=1.0,
+                       x50_ci95=[0.9, None])
+        else:
+            fit.update(coefficients=None, x50=None, reason="never happened")
+        fits.append(fit)
+    names = []
+    for y, k in [(-50, 0), (0, 5), (50, 20)]:
+        name = "box__position_mm.1=%d" % y
+        variants.append({"name": name, "values": {"objects.0.position_mm.1": y}, "trials": 20,
+                         "overload_abort_rate": k / 20,
+                         "overload_abort_wilson95": list(wilson95(k, 20))})
+        names.append(name)
+    fits.append({"key": "objects.0.position_mm.1", "given": {}, "variants": names, "trials": 60,
+                 "coefficients": {"intercept": -1.0, "slope": 0.06}, "x50": 16.7,
+                 "x50_ci95": [None, 40.0]})
+    return {"version": 1, "base": {"name": "box"}, "variants": variants, "fits": fits}
 
 
 def selftest():
@@ -764,6 +936,30 @@ def selftest():
                 failures.append("error does not name the folder: %s" % e)
         if main(["--runs", runs, "--results", os.path.join(tmp, "runs"), "--out", out]) != 2:
             failures.append("a folder given as --results did not fail with 2")
+        # a sweep: mass x surface, and a position on its own
+        sweep = os.path.join(tmp, "sweep.json")
+        with open(sweep, "w") as f:
+            json.dump(_synthetic_sweep(), f)
+        sweep_out = os.path.join(tmp, "sweep_figures")
+        if main(["--sweep", sweep, "--out", sweep_out]) != 0:
+            failures.append("plotting a synthetic sweep.json did not return 0")
+        for name in ("trip_mass.png", "trip_objects_0_position_mm_1.png"):
+            f = os.path.join(sweep_out, name)
+            if not os.path.isfile(f) or os.path.getsize(f) == 0:
+                failures.append("%s was not written or is empty" % f)
+            else:
+                with open(f, "rb") as fh:
+                    if fh.read(8) != b"\x89PNG\r\n\x1a\n":
+                        failures.append("%s is not a PNG" % f)
+        if sorted(os.listdir(sweep_out)) != ["trip_mass.png", "trip_objects_0_position_mm_1.png"]:
+            failures.append("--sweep wrote %s" % sorted(os.listdir(sweep_out)))
+        if main(["--sweep", results, "--out", sweep_out]) != 2:
+            failures.append("a results.json given as --sweep did not fail with 2")
+        try:
+            sweep_plots(results, sweep_out)
+        except PlotError as e:
+            if results not in str(e):
+                failures.append("error does not name the file: %s" % e)
     for f in failures:
         print("selftest FAILED: " + f, file=sys.stderr)
     if not failures:
