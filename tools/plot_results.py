@@ -655,7 +655,7 @@ def sweep_plots(sweep_path, out_dir):
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for key in keys:
         fits = [f for f in data["fits"] if f["key"] == key]
-        fig, ax = plt.subplots(figsize=(8, 5))
+        fig, ax = plt.subplots(figsize=(11, 5))
         xs_all = [_number(variants[n]["values"].get(key)) for f in fits for n in f["variants"]
                   if n in variants]
         xs_all = [x for x in xs_all if x is not None]
@@ -685,6 +685,7 @@ def sweep_plots(sweep_path, out_dir):
                               0, None)
                 handles.append(ax.errorbar(x, r, yerr=err, fmt="o", color=colour, capsize=4, ms=5,
                                            label="%s (%d trials)" % (label, f.get("trials", 0))))
+                ax.plot(x, r, ls=":", lw=0.8, color=colour)  # the measured rates, joined
             coef = f.get("coefficients")
             x50 = _number(f.get("x50"))
             if isinstance(coef, dict) and pts:
@@ -716,7 +717,7 @@ def sweep_plots(sweep_path, out_dir):
         ax.set_xlabel(key)
         ax.set_ylabel("rate of overload_abort (Wilson 95%)")
         ax.grid(True, lw=0.3)
-        ax.legend(handles=handles, loc="best", fontsize=7)
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
         ax.set_title("overload_abort against %s%s" % (key, " (%s)" % base if base else ""),
                      fontsize=11)
         fig.tight_layout()
