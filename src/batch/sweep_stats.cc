@@ -74,78 +74,89 @@ Evaluation Evaluate(const Scaled& d, double b0, double b1) {
 }
 
 // Newton's method with the Fisher information, halving a step that lowers the penalised
-// likelihood; `dims` 2: both coefficients; 1: along b = t * dir (the profile for one x50)
+// likelihood (Firth's own scheme). Converged when the step or the score is negligible; a step
+// that no halving makes an ascent ends it, converged when the score is small there (rounding)
 struct Maximum {
   double b0 = 0.0, b1 = 0.0, value = kNegInf;
   bool converged = false;
   int iterations = 0;
 };
 
-Maximum Maximise2(const Scaled& d, double b0, double b1) {
-  Maximum best;
+double Total(const Scaled& d) {
+  double n = 0;
+  for (double v : d.n) n += v;
+  return std::max(1.0, n);
+}
+
+// the maximum over b = origin + t * dir (dims 1) or over both coefficients (dir empty)
+Maximum Ascend(const Scaled& d, double b0, double b1, const double* dir) {
+  const double score_tolerance = 1e-9 * Total(d);
+  Maximum m;
   Evaluation e = Evaluate(d, b0, b1);
-  for (int it = 1; it <= kMaxIterations && std::isfinite(e.value); ++it) {
-    double det = e.i00 * e.i11 - e.i01 * e.i01;
-    if (!(det > 0)) break;
-    double s0 = (e.i11 * e.g0 - e.i01 * e.g1) / det;
-    double s1 = (-e.i01 * e.g0 + e.i00 * e.g1) / det;
+  auto score_of = [&](const Evaluation& x) {
+    return dir ? std::abs(x.g0 * dir[0] + x.g1 * dir[1])
+               : std::max(std::abs(x.g0), std::abs(x.g1));
+  };
+  for (int it = 0; it < kMaxIterations && std::isfinite(e.value); ++it) {
+    m.iterations = it;
+    double s0, s1;
+    const double score = score_of(e);
+    if (dir) {  // along the line: the directional derivative over the information along it
+      double g = e.g0 * dir[0] + e.g1 * dir[1];
+      double info = e.i00 * dir[0] * dir[0] + 2 * e.i01 * dir[0] * dir[1] + e.i11 * dir[1] * dir[1];
+      if (!(info > 0)) break;
+      s0 = g / info * dir[0];
+      s1 = g / info * dir[1];
+    } else {
+      double det = e.i00 * e.i11 - e.i01 * e.i01;
+      if (!(det > 0)) break;
+      s0 = (e.i11 * e.g0 - e.i01 * e.g1) / det;
+      s1 = (-e.i01 * e.g0 + e.i00 * e.g1) / det;
+    }
     double size = std::max(std::abs(s0), std::abs(s1));
+    // a step of 1e-8 on the scaled axis moves x50 by a hundred-millionth of the range: below
+    // what rounding lets the score settle to where the data are separated
+    if (size < 1e-8 || score < score_tolerance) {
+      m.converged = true;
+      break;
+    }
     if (size > kMaxStep) {
       s0 *= kMaxStep / size;
       s1 *= kMaxStep / size;
     }
+    // an ascent; near the top, where the penalised likelihood changes by less than its last
+    // digits, a step that lowers the score (the information is not its Hessian: a full step
+    // can overshoot to the other side and back)
+    const double rounding = 1e-13 * (1.0 + std::abs(e.value));
     double f = 1.0;
     Evaluation next;
-    for (int h = 0; h < 60; ++h, f *= 0.5) {
+    bool ascent = false;
+    for (int h = 0; h < 30 && !ascent; ++h) {
       next = Evaluate(d, b0 + f * s0, b1 + f * s1);
-      if (next.value >= e.value - 1e-12 * std::abs(e.value)) break;
+      ascent = next.value > e.value + rounding ||
+               (next.value >= e.value - rounding && score_of(next) < score);
+      if (!ascent) f *= 0.5;
     }
-    if (!(next.value >= e.value - 1e-12 * std::abs(e.value))) break;  // no step helps
+    if (!ascent) {
+      m.converged = score < 1e3 * score_tolerance || size < 1e-6;
+      break;
+    }
     b0 += f * s0;
     b1 += f * s1;
     e = next;
-    best.iterations = it;
-    if (f * size < 1e-10 && std::max(std::abs(e.g0), std::abs(e.g1)) < 1e-7) {
-      best.converged = true;
-      break;
-    }
   }
-  best.b0 = b0;
-  best.b1 = b1;
-  best.value = e.value;
-  return best;
+  m.b0 = b0;
+  m.b1 = b1;
+  m.value = e.value;
+  return m;
 }
+
+Maximum Maximise2(const Scaled& d, double b0, double b1) { return Ascend(d, b0, b1, nullptr); }
 
 // the largest penalised likelihood along b = t * (dir0, dir1), from a start t
 Maximum MaximiseAlong(const Scaled& d, double dir0, double dir1, double t) {
-  const double norm = std::hypot(dir0, dir1);
-  Evaluation e = Evaluate(d, t * dir0, t * dir1);
-  Maximum best;
-  for (int it = 1; it <= kMaxIterations && std::isfinite(e.value); ++it) {
-    double g = e.g0 * dir0 + e.g1 * dir1;
-    double info = e.i00 * dir0 * dir0 + 2 * e.i01 * dir0 * dir1 + e.i11 * dir1 * dir1;
-    if (!(info > 0)) break;
-    double s = g / info;
-    if (std::abs(s) * norm > kMaxStep) s *= kMaxStep / (std::abs(s) * norm);
-    double f = 1.0;
-    Evaluation next;
-    for (int h = 0; h < 60; ++h, f *= 0.5) {
-      next = Evaluate(d, (t + f * s) * dir0, (t + f * s) * dir1);
-      if (next.value >= e.value - 1e-12 * std::abs(e.value)) break;
-    }
-    if (!(next.value >= e.value - 1e-12 * std::abs(e.value))) break;
-    t += f * s;
-    e = next;
-    best.iterations = it;
-    if (std::abs(f * s) * norm < 1e-10 && std::abs(g) < 1e-7 * std::max(1.0, norm)) {
-      best.converged = true;
-      break;
-    }
-  }
-  best.b0 = t * dir0;
-  best.b1 = t * dir1;
-  best.value = e.value;
-  return best;
+  const double dir[2] = {dir0, dir1};
+  return Ascend(d, t * dir0, t * dir1, dir);
 }
 
 // the profile penalised log-likelihood of x50 = theta (scaled): the largest penalised
