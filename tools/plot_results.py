@@ -852,7 +852,7 @@ def _synthetic_sweep():
                              "overload_abort_wilson95": list(wilson95(k, 20))})
             names.append(name)
         fit = {"key": "objects.0.mass_kg", "given": {"surface": surface}, "variants": names,
-               "trials": 100, "points": 5, "separated": surface == "carpet"}
+               "trials": 100, "variants_used": 5, "separated": surface == "carpet"}
         if surface == "carpet":
             fit.update(coefficients={"intercept": -40.0, "slope": 35.0}, x50=1.143,
                        x50_ci95=[1.0, 1.3])

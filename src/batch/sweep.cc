@@ -449,7 +449,7 @@ json SummariseSweep(const std::string& base_file, const std::string& base_name,
       }
       LogisticFit f = FirthLogistic(points);
       json fit = {{"key", axes[a].key}, {"given", given}, {"variants", names},
-                  {"points", f.points}, {"trials", f.trials}, {"events", f.events},
+                  {"variants_used", f.points}, {"trials", f.trials}, {"events", f.events},
                   {"method", "Firth penalised maximum likelihood, logit(rate) = intercept + "
                              "slope * " + axes[a].key},
                   {"separation", SeparationName(f.separation)},

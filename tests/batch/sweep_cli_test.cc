@@ -136,7 +136,7 @@ TEST(SweepCli, ASmallSweepThenResumedRunsNothingNew) {
   ASSERT_EQ(sweep["fits"].size(), 1u);
   const json& fit = sweep["fits"][0];
   EXPECT_EQ(fit["key"], "objects.0.mass_kg");
-  EXPECT_EQ(fit["points"], 2);
+  EXPECT_EQ(fit["variants_used"], 2);
   EXPECT_EQ(fit["trials"], 2);
   if (fit["events"] == 0 || fit["events"] == 2) {  // the rate never changes: no x50, a reason
     EXPECT_TRUE(fit["x50"].is_null());

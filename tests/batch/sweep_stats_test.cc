@@ -184,6 +184,20 @@ TEST(Firth, CompletelySeparatedDataHaveAFiniteX50InsideTheStep) {
   EXPECT_GE(*g.ci_hi, 4.0);
 }
 
+TEST(Firth, TwoValuesHaveTheClosedFormAnswer) {
+  // two values, two coefficients: Firth's estimate fits each rate as (k + 1/2) / (n + 1)
+  for (int n : {1, 13}) {
+    auto f = FirthLogistic({{0.0, n, n}, {1.3, n, 0}});
+    ASSERT_TRUE(f.converged) << n;
+    double logit = std::log((n + 0.5) / 0.5);  // of (n + 1/2) / (n + 1)
+    EXPECT_NEAR(f.intercept, logit, 1e-7) << n;
+    EXPECT_NEAR(f.slope, -2 * logit / 1.3, 1e-7) << n;
+    ASSERT_TRUE(f.x50.has_value());
+    EXPECT_NEAR(*f.x50, 0.65, 1e-9);
+    EXPECT_EQ(f.separation, Separation::kComplete);
+  }
+}
+
 TEST(Firth, FewTrialsGiveAnIntervalThatIsHonestlyWide) {
   // one trial per value: the step could be anywhere near; the interval holds the bracket, or
   // is unbounded (an empty end) where the profile never falls far enough
