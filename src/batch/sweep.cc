@@ -461,8 +461,9 @@ json SummariseSweep(const std::string& base_file, const std::string& base_name,
       fit["x50_ci95"] = f.ci_method.empty() ? json(nullptr)
                                             : json{Optional(f.ci_lo), Optional(f.ci_hi)};
       fit["x50_ci_method"] = f.ci_method.empty() ? json(nullptr) : json(f.ci_method);
-      fit["x50_profile_ci95"] =
-          f.ci_method.empty() ? json(nullptr) : json{Optional(f.profile_lo), Optional(f.profile_hi)};
+      fit["x50_profile_ci95"] = f.ci_method.empty()
+                                    ? json(nullptr)
+                                    : json{Optional(f.profile_lo), Optional(f.profile_hi)};
       fit["x50_bracket"] = f.bracket_lo ? json{*f.bracket_lo, *f.bracket_hi} : json(nullptr);
       if (f.x50_extrapolated) fit["x50_extrapolated"] = *f.x50_extrapolated;
       fit["reason"] = f.reason.empty() ? json(nullptr) : json(f.reason);
