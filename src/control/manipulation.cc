@@ -284,10 +284,20 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
     if (bus.hardware_error[k]) out.goals[k] = last_goals_[k] = positions[k];
   }
   // what the slower clock could not bring within the limit (an IK still converging) is rate
-  // limited, as a servo's profile velocity would
+  // limited, as a servo's profile velocity would, and its change of speed too, as a servo's
+  // profile acceleration would: a goal that is rate limited on one cycle and not on the next
+  // steps and stops on alternate cycles, and the efforts chatter
   for (int k = 0; k < 30 && dt > 0 && !aborted; ++k) {
-    double max_move = params_.max_joint_speed_radps * dt;
-    out.goals[k] = std::clamp(out.goals[k], last_goals_[k] - max_move, last_goals_[k] + max_move);
+    const double dv = params_.max_joint_accel_radps2 * dt;
+    const double v_max = params_.max_joint_speed_radps;
+    const double v = std::clamp((out.goals[k] - last_goals_[k]) / dt,
+                                std::max(-v_max, goal_speed_[k] - dv),
+                                std::min(v_max, goal_speed_[k] + dv));
+    out.goals[k] = last_goals_[k] + v * dt;
+  }
+  for (int k = 0; k < 30; ++k) {
+    goal_speed_[k] = dt > 0 && !aborted && !bus.hardware_error[k]
+                         ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
   }
   out.ik_error_m = err;
   max_ik_error_m_ = std::max(max_ik_error_m_, err);

@@ -58,6 +58,9 @@ struct ManipulationParams {
   // tip speed can still ask for joint speeds beyond the servo (2.36 rad/s at no load); the
   // trajectory's clock then slows so that no goal moves faster than this.
   double max_joint_speed_radps = 1.2;
+  // radian per second squared: the fastest a goal's speed may change (about ten times what the
+  // tip's own acceleration asks of a joint)
+  double max_joint_accel_radps2 = 30.0;
   double feedforward_time_constant_s = 0.03;  // second: low pass on the fed-forward velocity
   // The servos' position loop is proportional only: a load (the lifted leg's own weight, up to
   // about 2000 on the effort scale) holds each joint short of its goal by torque / gain (several
@@ -160,6 +163,7 @@ class ManipulationController {
   double last_t_ = -1;
   double clock_ = 0;  // second: the trajectories' own time within the current phase
   JointArray ff_velocity_{};  // radian per second: low-passed goal velocity (feedforward)
+  JointArray goal_speed_{};   // radian per second: how fast each goal moved last cycle
   JointArray trim_{};         // radian: integral trim of the manipulating legs' goals
   double max_ik_error_m_ = 0;
 };
