@@ -278,6 +278,14 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
     out.goals = goals_at(clock_ + step, &out.desired_tips, &err);
   }
   clock_ += step;
+  // the cycle of an abort holds the manipulating legs where they are (the return's first IK
+  // answer may sit elsewhere on the leg's self-motion: a step there, against a loaded leg, is a
+  // load spike); the return's goals leave from there, limited in speed and acceleration
+  if (aborted) {
+    for (int leg : legs_) {
+      for (int j = 0; j < 5; ++j) out.goals[leg * 5 + j] = positions[leg * 5 + j];
+    }
+  }
   // a servo with torque off follows nothing: its goal (and the next cycle's IK seed) is where
   // it is, so that the IK works with the joint as it hangs
   for (int k = 0; k < 30; ++k) {
