@@ -90,14 +90,15 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
         // is most of the position task's null space)
         null = (Mat55::Identity() - jdn_pinv * jdn) * null;
       }
-      // lowest task: the posture, a bounded pull towards the reference configuration
+      // lowest task: the posture, a pull towards the reference configuration, scaled down as a
+      // whole (not per joint, which would turn it off the way to the reference) to its bound
       if (posture) {
-        LegVector pull = (posture->gain * (posture->q - q))
-                             .cwiseMax(-posture->max_step_rad)
-                             .cwiseMin(posture->max_step_rad);
+        LegVector pull = posture->gain * (posture->q - q);
         for (int i = 0; i < kLegJoints; ++i) {
           if (locked[i]) pull[i] = 0;
         }
+        const double largest = pull.cwiseAbs().maxCoeff();
+        if (largest > posture->max_step_rad) pull *= posture->max_step_rad / largest;
         dq_lower += null * pull;
       }
       bool changed = false;

@@ -330,5 +330,68 @@ TEST(TrackIkTest, ReachesANearbyPoseTipAndTarsus) {
   }
 }
 
+// The position task has strict priority: asked for a tarsus direction it cannot also have at
+// the target, from a configuration already on the target, the tracker keeps the tip there
+// (within its 0.2 mm slack) and turns the tarsus only as far as that allows. The tracker
+// before the backtracked direction step moved the tip off by up to 0.24 m here.
+TEST(TrackIkTest, AnUnreachableDirectionNeverPullsTheTipOffItsTarget) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(31);
+  int improved = 0, samples = 0;
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    for (int k = 0; k < 100; ++k) {
+      LegVector a = RandomTrackableConfig(chain, rng);
+      const Eigen::Isometry3d pose = chain.TipPose(a);
+      // a direction far from the tarsus's present one (up to the opposite)
+      Eigen::Vector3d dir = Eigen::Vector3d::Random().normalized();
+      LegVector q = a;
+      double first_direction_error = -1;
+      // a second of tracking at 100 Hz towards the same target
+      for (int tick = 0; tick < 100; ++tick) {
+        IkResult r = TrackIk(chain, pose.translation(), &dir, q);
+        ASSERT_LT(r.position_error_m, 3e-4) << "leg " << l << ", sample " << k << ", tick " << tick;
+        if (first_direction_error < 0) first_direction_error = r.direction_error_rad;
+        q = r.q;
+      }
+      IkResult last = TrackIk(chain, pose.translation(), &dir, q);
+      ++samples;
+      if (last.direction_error_rad < first_direction_error - 0.01) ++improved;
+    }
+  }
+  // the direction task still works where the self-motion allows it
+  EXPECT_GT(improved, samples / 4) << improved << " of " << samples;
+}
+
+// The posture task pulls the leg along what the tip leaves free (here no direction is asked
+// for: a two-dimensional self-motion) towards the reference, and the tip stays on its target.
+TEST(TrackIkTest, ThePostureMovesTheLegTowardsItsReferenceAndKeepsTheTip) {
+  const RobotKinematics& kin = Weaver();
+  std::mt19937 rng(32);
+  for (int l = 0; l < 6; ++l) {
+    const LegChain& chain = kin.leg(l);
+    for (int k = 0; k < 20; ++k) {
+      LegVector a = RandomTrackableConfig(chain, rng);
+      LegVector ref = a;
+      for (int i = 0; i < kLegJoints; ++i) {
+        ref[i] += std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+      }
+      ref = chain.Clamp(ref);
+      const Eigen::Vector3d target = chain.TipPose(a).translation();
+      Posture posture;
+      posture.q = ref;
+      LegVector q = a, free = a;
+      for (int tick = 0; tick < 200; ++tick) {
+        IkResult r = TrackIk(chain, target, nullptr, q, 8, 0.02, &posture);
+        ASSERT_LT(r.position_error_m, 3e-4) << "leg " << l << ", sample " << k;
+        q = r.q;
+        free = TrackIk(chain, target, nullptr, free).q;
+      }
+      EXPECT_LT((q - ref).norm(), (a - ref).norm() - 1e-3) << "leg " << l << ", sample " << k;
+      EXPECT_LT((free - a).norm(), 1e-6) << "without the posture nothing moves the leg";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace legi::kinematics
