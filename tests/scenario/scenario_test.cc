@@ -113,6 +113,8 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"bad leg", "surface: marble", "surface: marble\nleg: BR", "leg"},
         Bad{"position not a pair", "[360, -30]", "[360]", "objects[0].position_mm"},
         Bad{"lying box", "mass_kg: 0.39", "mass_kg: 0.39\n    lying: true", "objects[0].lying"},
+        Bad{"fixed not a flag", "mass_kg: 0.39", "mass_kg: 0.39\n    fixed: maybe",
+            "objects[0].fixed"},
         Bad{"duplicate object", "expect:",
             "  - {name: box, shape: sphere, size_mm: [50], mass_kg: 1, position_mm: [0, 500]}\n"
             "expect:",
@@ -153,6 +155,14 @@ TEST(ScenarioFiles, MissingFileNamesIt) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "/nonexistent/x.yaml");
   }
+}
+
+TEST(ScenarioFiles, AFixedObjectNeedsNoMass) {
+  Scenario s = LoadScenario(test::Source("scenarios/extra/fixed_obstacle.yaml"));
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_TRUE(s.objects[0].fixed);
+  Scenario movable = LoadScenario(test::Source("scenarios/extra/heavy_box.yaml"));
+  EXPECT_FALSE(movable.objects[0].fixed);
 }
 
 TEST(ScenarioFiles, EveryShippedScenarioParses) {

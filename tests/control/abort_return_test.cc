@@ -1,0 +1,114 @@
+// The manipulation controller on ideal servos (every joint at its goal at the next cycle): an
+// overload at any moment of the push brings the leg back to its stance configuration, not only
+// to its stance tip. The tip and the tarsus direction leave the 5-joint leg a self-motion
+// wherever the tarsus cannot point down, and a leg pushed round a box and brought back could
+// come home on another branch of it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "legi/control/manipulation.h"
+#include "legi/control/stance.h"
+#include "legi/kinematics/leg_chain.h"
+#include "legi/legipulation/sequence.h"
+#include "legi/scenario/behaviour_spec.h"
+#include "legi/sim/world.h"
+#include "test_util.h"
+
+namespace legi::control {
+namespace {
+
+// the paper's Object 2 as perfect perception reports it, the floor at ground_z (body frame)
+legipulation::ObstacleView BoxView(double ground_z, double x = 0.36, double y = -0.03) {
+  const double depth = 0.224, width = 0.300, height = 0.115;
+  legipulation::ObstacleView v;
+  const Eigen::Vector3d c(x, y, ground_z + height / 2);
+  const Eigen::Vector3d f = Eigen::Vector3d::UnitX(), l = Eigen::Vector3d::UnitY();
+  v.key_points_m[0] = c - depth / 2 * f + height / 2 * Eigen::Vector3d::UnitZ();
+  v.key_points_m[1] = c - depth / 2 * f;
+  v.key_points_m[2] = c - width / 2 * l;
+  v.key_points_m[3] = c + width / 2 * l;
+  v.key_points_m[4] = c + width / 2 * l + depth / 2 * f;
+  v.center_m = c;
+  v.ground_z_m = ground_z;
+  return v;
+}
+
+class AbortReturn : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    kin_ = kinematics::RobotKinematics::FromUrdf(test::Source("models/weaver/weaver.urdf"));
+    auto behaviours = scenario::LoadBehaviours(test::Source("models/behaviours.yaml"));
+    push_aside_ = behaviours.at("push_aside");
+    // the stance keyframe of the shipped model (read through the simulation, which owns it)
+    sim::ModelFiles files = sim::ModelFiles::Default();
+    scenario::Scenario s;
+    s.file = "(test)";
+    s.name = "abort_return";
+    s.surface = "carpet";
+    Rng rng(1);
+    sim::Simulation sim(sim::BuildWorld(s, files, rng), scenario::LoadServoConfig(files.servos));
+    for (int k = 0; k < 30; ++k) stance_q_[k] = sim.stance()[k];
+    // the stance tips' height above the floor: the keyframe's torso height
+    ground_z_ = -sim.data()->qpos[sim.robot().root_qpos + 2];
+  }
+
+  // one manipulation with the left front leg, an overload reading `abort_after_s` into the
+  // motion; returns the largest joint difference (radian) of that leg from its stance
+  // configuration once the controller is done, and whether it aborted
+  double FinalOffStance(const StanceParams& sp, double abort_after_s, bool* aborted,
+                        double x = 0.36, double y = -0.03) {
+    StanceController stance(kin_, stance_q_, sp);
+    auto view = BoxView(ground_z_, x, y);
+    const int leg = legipulation::ChooseLegs("auto", push_aside_, view)[0];
+    ManipulationParams mp;
+    mp.servo.stall_torque_nm = 0;  // ideal servos: no load cap
+    ManipulationController ctl(stance, push_aside_, {leg}, view, mp);
+    JointArray q = stance_q_, efforts{};
+    double motion_start = -1;
+    for (int i = 0; i < 6000 && !ctl.done(); ++i) {
+      const double t = 0.01 * i;
+      efforts.fill(0.0);
+      if (ctl.phase() == Phase::kMotion) {
+        if (motion_start < 0) motion_start = t;
+        if (t - motion_start >= abort_after_s) efforts[leg * 5 + 1] = 4000;  // its coxat
+      }
+      ControlOutput out = ctl.Tick(t, q, efforts);
+      q = out.goals;  // ideal servos: at the goal by the next cycle
+    }
+    EXPECT_TRUE(ctl.done());
+    *aborted = ctl.overload().has_value();
+    double worst = 0;
+    for (int j = 0; j < 5; ++j) worst = std::max(worst, std::abs(q[leg * 5 + j] - stance_q_[leg * 5 + j]));
+    return worst;
+  }
+
+  kinematics::RobotKinematics kin_;
+  scenario::BehaviourSpec push_aside_;
+  JointArray stance_q_{};
+  double ground_z_ = 0;
+};
+
+TEST_F(AbortReturn, AnAbortAnywhereInThePushBringsTheLegBackToItsStanceConfiguration) {
+  int aborts = 0;
+  double worst = 0;
+  // the paper's box where it is, nearer, further, and to either side (either front leg)
+  for (double x : {0.30, 0.36, 0.42}) {
+    for (double y : {-0.12, -0.03, 0.06}) {
+      for (double at = 0.25; at < 8.0; at += 1.0) {
+        bool aborted = false;
+        const double off = FinalOffStance(StanceParams(), at, &aborted, x, y);
+        aborts += aborted;
+        worst = std::max(worst, off);
+        EXPECT_LT(off, 0.005) << "box at (" << x << ", " << y << "), abort " << at << " s in";
+      }
+    }
+  }
+  std::printf("%d aborts; the leg ended at most %.2g rad from its stance configuration\n", aborts,
+              worst);
+  EXPECT_GE(aborts, 50) << "the abort times must fall within the motions";
+}
+
+}  // namespace
+}  // namespace legi::control
