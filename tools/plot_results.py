@@ -377,7 +377,7 @@ def fig8(runs, obj2, obj3, path, summary):
                 ax.set_title("%s (%s, %d trials%s)" % (label, name, len(sel),
                              ", leg " + "/".join(sorted({r.leg for r in sel})) if sel else ""))
             if col == 0:
-                ax.set_ylabel("%s effort" % JOINT_LABEL[joint])
+                ax.set_ylabel("%s effort (mA)" % JOINT_LABEL[joint])
             if row == 1:
                 ax.set_xlabel("time since manipulation start (s)")
             ax.grid(True, lw=0.3)
@@ -423,7 +423,7 @@ def fig9(runs, obj1, path, summary):
         ax.fill_between(x, mean - std, mean + std, color="#9467bd", alpha=0.35, lw=0,
                         label="\u00b11 standard deviation")
         ax.plot(x, mean, color="#4b0f7a", lw=1.5, label="mean")
-        ax.set_ylabel("%s\neffort" % JOINT_LABEL[joint])
+        ax.set_ylabel("%s\neffort (mA)" % JOINT_LABEL[joint])
         ax.grid(True, lw=0.3)
         decorate_phases(ax, labels=False)
         peak_any = max(np.nanmax(np.abs(r.effort(joint))) for r in sel)

@@ -318,12 +318,13 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
     out.goal_velocity[k] = ff_velocity_[k];
   }
   // the load cap, at stall: position error (with the trim) first, then the fed-forward velocity
-  const scenario::ServoConfig& sv = params_.servo;
-  if (sv.stall_torque_nm > 0 && sv.kp_nm_per_rad > 0 &&
+  if (params_.servo.stall_torque_nm > 0 && params_.servo.kp_nm_per_rad > 0 &&
       (phase_ == Phase::kMotion || phase_ == Phase::kReturn)) {
-    const double nm_per_radps = sv.stall_torque_nm * sv.velocity_feedforward / sv.no_load_speed_rad_s;
     for (int leg : legs_) {
       for (int j = 0; j < 5; ++j) {
+        const scenario::ServoConfig sv = params_.servo.ForJoint(j);
+        const double nm_per_radps =
+            sv.stall_torque_nm * sv.velocity_feedforward / sv.no_load_speed_rad_s;
         const int k = leg * 5 + j;
         if (bus.hardware_error[k]) continue;
         const double cap = params_.stall_cap_frac * sv.TorqueFromEffort(threshold[j]);

@@ -14,6 +14,22 @@ double ServoConfig::TorqueFromEffort(double effort) const {
   return effort * stall_torque_nm / effort_full_scale;
 }
 
+ServoConfig ServoConfig::ForJoint(int j) const {
+  ServoConfig c = *this;
+  const std::string& name = joint_models.at(j);
+  if (name.empty() || name == model) return c;
+  for (const auto& m : models) {
+    if (m.name != name) continue;
+    c.model = m.name;
+    c.stall_torque_nm = m.stall_torque_nm;
+    c.no_load_speed_rad_s = m.no_load_speed_rad_s;
+    c.torque_constant_nm_per_a = m.torque_constant_nm_per_a;
+    c.effort_full_scale = effort_full_scale * m.stall_torque_nm / stall_torque_nm;
+    return c;
+  }
+  return c;  // LoadServoConfig checks that every joint's model is known
+}
+
 ServoConfig LoadServoConfig(const std::string& path) {
   YAML::Node root = LoadYamlFile(path);
   MapReader top(root, path, "");
@@ -51,6 +67,36 @@ ServoConfig LoadServoConfig(const std::string& path) {
   c.shutdown_persistence_s = NonNegative(
       r, r.Key("shutdown_persistence_s"),
       r.Get<double>("shutdown_persistence_s", "a number", c.shutdown_persistence_s));
+  if (r.Has("models")) {
+    MapReader all(r.Node("models"), path, r.Key("models"));
+    for (const auto& kv : r.Node("models")) {
+      const std::string name = all.KeyName(kv.first);
+      MapReader m(kv.second, path, all.Key(name));
+      ServoModel sm;
+      sm.name = name;
+      sm.stall_torque_nm = Positive(m, m.Key("stall_torque_nm"),
+                                    m.Get<double>("stall_torque_nm", "a number"));
+      sm.no_load_speed_rad_s = Positive(m, m.Key("no_load_speed_rad_s"),
+                                        m.Get<double>("no_load_speed_rad_s", "a number"));
+      sm.torque_constant_nm_per_a = Positive(m, m.Key("torque_constant_nm_per_a"),
+                                             m.Get<double>("torque_constant_nm_per_a", "a number"));
+      m.Finish();
+      c.models.push_back(sm);
+    }
+  }
+  if (r.Has("joint_models")) {
+    MapReader jm(r.Node("joint_models"), path, r.Key("joint_models"));
+    const char* joints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
+    for (int j = 0; j < 5; ++j) {
+      if (!jm.Has(joints[j])) continue;
+      std::string name = jm.Get<std::string>(joints[j], "a string");
+      bool known = name == c.model;
+      for (const auto& m : c.models) known = known || m.name == name;
+      if (!known) jm.Fail(jm.Key(joints[j]), "'" + name + "' is neither servo.model nor in servo.models");
+      c.joint_models[j] = name;
+    }
+    jm.Finish();
+  }
   r.Finish();
   top.Finish();
   return c;

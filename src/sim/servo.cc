@@ -17,7 +17,9 @@ ServoBank::ServoBank(int count, const scenario::ServoConfig& config)
       overload_shutdown_(count, false),
       over_s_(count, 0.0),
       position_(count, 0.0),
-      fresh_(count, true) {}
+      fresh_(count, true) {
+  for (int i = 0; i < count; ++i) per_servo_.push_back(config.ForJoint(i % 5));
+}
 
 namespace {
 constexpr uint64_t kFaultSalt = 0xfa17;  // the bus faults' own stream of the servo seed
@@ -51,9 +53,10 @@ void ServoBank::SetGoal(int i, double position, double velocity) {
 }
 
 void ServoBank::Update(const double* q, const double* qd, double* torque_out, double dt_s) {
-  const double stall = config_.stall_torque_nm;
-  const double w0 = config_.no_load_speed_rad_s;
   for (int i = 0; i < count(); ++i) {
+    const scenario::ServoConfig& c = per_servo_[i];
+    const double stall = c.stall_torque_nm;
+    const double w0 = c.no_load_speed_rad_s;
     // torque off after a shutdown: the joint is limp
     if (shutdown_[i]) {
       torque_out[i] = 0.0;
@@ -70,7 +73,7 @@ void ServoBank::Update(const double* q, const double* qd, double* torque_out, do
     torque_out[i] = tau;
 
     // load sampling and protective shutdown (the servo's own current reading, noise free)
-    double e = config_.EffortFromTorque(tau);
+    double e = c.EffortFromTorque(tau);
     effort_[i] = e;
     if (std::abs(e) > std::abs(cycle_peak_[i])) cycle_peak_[i] = e;
     peak_abs_[i] = std::max(peak_abs_[i], std::abs(e));
@@ -96,7 +99,7 @@ void ServoBank::BusCycle(const double* pos) {
     // noise in register counts, then quantised to whole counts, clamped to the register's range
     double counts = ready[i] / (q > 0 ? q : 1.0) + rng_.Normal(0.0, config_.effort_noise_counts);
     double e = q > 0 ? std::round(counts) * q : counts;
-    const double full = config_.EffortFromTorque(config_.stall_torque_nm);
+    const double full = per_servo_[i].EffortFromTorque(per_servo_[i].stall_torque_nm);
     cycle_peak_[i] = 0.0;
     // a lost packet leaves the last readings in place
     if (dropout_fraction_ > 0 && fault_rng_.Uniform(0.0, 1.0) < dropout_fraction_) {

@@ -255,6 +255,8 @@ TEST(ServoConfig, ShippedFileAndEffortScale) {
   EXPECT_NEAR(c.EffortFromTorque(c.stall_torque_nm), 5201, 1);
   EXPECT_DOUBLE_EQ(c.effort_quantum, 4.5);
   EXPECT_GT(c.shutdown_persistence_s, 0.0);
+  // every joint the one model unless the file says otherwise
+  for (int j = 0; j < 5; ++j) EXPECT_EQ(c.ForJoint(j).model, c.model);
   // the what-if: effort proportional to the torque, 4603 at stall
   c.effort_mapping = "torque_proportional";
   EXPECT_NEAR(c.TorqueFromEffort(3200), 5.84, 0.01);
@@ -266,6 +268,34 @@ TEST(ServoConfig, ShippedFileAndEffortScale) {
 
 namespace legi::scenario {
 namespace {
+
+TEST(ServoConfig, AJointMayUseAnotherModel) {
+  const std::string dir = ::testing::TempDir();
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + name) << text;
+    return dir + name;
+  };
+  const std::string base =
+      "servo:\n  model: MX-106\n  stall_torque_nm: 8.4\n  torque_constant_nm_per_a: 1.615\n"
+      "  models:\n    MX-64: {stall_torque_nm: 6.0, no_load_speed_rad_s: 3.3,"
+      " torque_constant_nm_per_a: 1.463}\n";
+  ServoConfig c = LoadServoConfig(write("servos_mx64.yaml", base +
+                                        "  joint_models: {coxa: MX-64, coxat: MX-64}\n"));
+  EXPECT_EQ(c.ForJoint(0).model, "MX-64");
+  EXPECT_EQ(c.ForJoint(1).model, "MX-64");
+  EXPECT_EQ(c.ForJoint(2).model, "MX-106");
+  // the MX-64's current for the same torque is higher (a smaller torque constant)
+  EXPECT_NEAR(c.ForJoint(0).TorqueFromEffort(3200), 3.2 * 1.463, 1e-9);
+  EXPECT_NEAR(c.ForJoint(2).TorqueFromEffort(3200), 3.2 * 1.615, 1e-9);
+  EXPECT_DOUBLE_EQ(c.ForJoint(0).stall_torque_nm, 6.0);
+  try {
+    LoadServoConfig(write("servos_bad.yaml", base + "  joint_models: {coxa: MX-28}\n"));
+    ADD_FAILURE() << "an unknown model was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("servo.joint_models.coxa"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("servos_bad.yaml"), std::string::npos) << e.what();
+  }
+}
 
 TEST(Faults, ShippedFaultScenariosSayWhatGoesWrong) {
   Scenario none = LoadScenario(test::Source("scenarios/paper/object2_carpet.yaml"));

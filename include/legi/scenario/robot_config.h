@@ -1,11 +1,22 @@
 // The robot's configuration files beside its model (models/weaver/servos.yaml).
 #pragma once
 
+#include <array>
 #include <string>
+#include <vector>
 
 namespace legi::scenario {
 
-// A simulated Dynamixel servo; every joint uses the same one (one effort scale for the robot).
+// The figures that differ between Dynamixel models.
+struct ServoModel {
+  std::string name;
+  double stall_torque_nm = 8.4;             // newton metre
+  double no_load_speed_rad_s = 2.356;       // radian per second
+  double torque_constant_nm_per_a = 1.615;  // newton metre per ampere
+};
+
+// A simulated Dynamixel servo. Every joint uses `model` unless joint_models names another one
+// of `models` for its place in the leg (coxa, coxat, femur, tibia, tarsus).
 struct ServoConfig {
   std::string model = "MX-106";
   double stall_torque_nm = 8.4;           // newton metre
@@ -25,9 +36,15 @@ struct ServoConfig {
   // second: how long the load must stay at or above shutdown_effort before the servo shuts down
   double shutdown_persistence_s = 0.03;
 
+  std::vector<ServoModel> models;               // other models a joint may use
+  std::array<std::string, 5> joint_models{};     // per joint of a leg; "" is `model`
+
   // effort on the paper's scale for a motor torque
   double EffortFromTorque(double torque_nm) const;
   double TorqueFromEffort(double effort) const;
+  // the configuration of the servo at joint j of a leg (0 coxa .. 4 tarsus): this one with
+  // that joint's model's figures
+  ServoConfig ForJoint(int j) const;
 };
 
 // Reads a servos.yaml. Throws legi::InputError.

@@ -62,6 +62,7 @@ class ServoBank {
 
  private:
   scenario::ServoConfig config_;
+  std::vector<scenario::ServoConfig> per_servo_;  // config_.ForJoint(i % 5)
   std::vector<double> goal_, goal_velocity_;
   std::vector<double> effort_;        // this physics step
   std::vector<double> cycle_peak_;    // signed effort with the largest magnitude this cycle
