@@ -20,6 +20,13 @@ servo:
   # MX-106 (kt 1.615 N m/A at 12 V): 3200 is 5.17 N m, 3500 is 5.65 N m.
   # What-if: effort_mapping: torque_proportional gives effort_full_scale * tau / stall
   # (4603 = 1023 * 4.5 at stall: the scale this model used before; no register reads it).
+  # Other Dynamixel models a joint may use (joint_models; by default every joint is `model`).
+  # Which model drives which of Weaver's joints is not public (ROBOT.md).
+  # MX-64: 6.0 N m stall at 4.1 A, 12 V (kt 1.463 N m/A, ROBOT.md); no-load speed scaled from
+  # this file's MX-106 figure by ROBOTIS's 12 V no-load speeds (63 rpm against 45 rpm).
+  models:
+    MX-64: {stall_torque_nm: 6.0, no_load_speed_rad_s: 3.30, torque_constant_nm_per_a: 1.463}
+  joint_models: {}              # e.g. {coxa: MX-64, coxat: MX-64}
   effort_mapping: present_current
   torque_constant_nm_per_a: 1.615  # MX-106 at 12 V (8.4 N m at 5.2 A)
   effort_full_scale: 4603       # used by torque_proportional only
