@@ -91,6 +91,7 @@ for mu in frictions:
 if fitted is not None:
     print(f"calibrated {name}: {fitted} (the first value tried at which both paper outcomes hold)")
 else:
+    where = f" (at {best[1]})" if best[0] > 0 else ""
     print(f"no {name} of {', '.join(frictions)} reproduces the paper: "
-          f"Object 3 trips the monitor in at most {best[0]:.0%} of its trials (at {best[1]})")
+          f"Object 3 trips the monitor in at most {best[0]:.0%} of its trials{where}")
 PY
