@@ -4,3 +4,6 @@ legi_add_test(sweep_test SOURCES sweep_values_test.cc sweep_stats_test.cc LIBS l
 # `legipulate sweep` as a user runs it: bad input, and one small real sweep with --resume
 legi_add_test(sweep_cli_test SOURCES sweep_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(sweep_cli_test legipulate)
+
+# the Wilson interval every success rate is reported with
+legi_add_test(wilson_test SOURCES wilson_test.cc LIBS legi_batch)

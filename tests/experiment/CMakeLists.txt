@@ -1,2 +1,3 @@
 legi_add_test(experiment_fault_test SOURCES fault_trial_test.cc LIBS legi_experiment)
 legi_add_test(experiment_abort_test SOURCES abort_trial_test.cc LIBS legi_experiment)
+legi_add_test(experiment_score_test SOURCES score_test.cc LIBS legi_experiment)
