@@ -25,6 +25,20 @@ code=$?
 set -e
 # exit 1 is expected: the variants keep Object 2's expectation (cleared), which heavy boxes miss
 if [[ $code -ge 2 ]]; then echo "trip_mass: sweep failed (exit $code)" >&2; exit "$code"; fi
+# the monitor's protection, for obstacles the leg cannot move: heavier boxes, and the box fixed
+# to the floor, on the three surfaces
+set +e
+"$build/legipulate" sweep scenarios/paper/object2_carpet.yaml \
+  --vary objects.0.mass_kg=5,7.5,10 --vary surface=carpet,concrete,marble \
+  --trials "$trials" --jobs 2 --out "$out/heavy" --resume
+code_heavy=$?
+"$build/legipulate" sweep scenarios/extra/fixed_obstacle.yaml --vary surface=carpet,concrete,marble \
+  --trials "$trials" --jobs 2 --out "$out/fixed" --resume
+code_fixed=$?
+set -e
+for c in $code_heavy $code_fixed; do
+  if [[ $c -ge 2 ]]; then echo "trip_mass: protection sweep failed (exit $c)" >&2; exit "$c"; fi
+done
 cp "$out/sweep.json" results/trip_mass_sweep.json
 /usr/bin/python3 tools/plot_results.py --sweep "$out/sweep.json" --out results/figures
 /usr/bin/python3 - "$out" "$masses" "$trials" > results/trip_mass.md <<'PY'
@@ -87,5 +101,42 @@ allpeak = max([max(t.get("peak_abs_effort", {}).values() or [0.0]) for t in resu
 shutdowns = sum(1 for t in results["trials"] if t.get("shutdown"))
 print("\nOver all %d trials: the largest effort any servo reached is %.0f; %d protective "
       "shutdowns." % (len(results["trials"]), allpeak, shutdowns))
+
+print("\n## Obstacles the leg cannot move\n")
+print("The same box at 5, 7.5 and 10 kg (`legipulate sweep scenarios/paper/object2_carpet.yaml "
+      "--vary objects.0.mass_kg=5,7.5,10 --vary surface=carpet,concrete,marble`) and fixed to "
+      "the floor (`legipulate sweep scenarios/extra/fixed_obstacle.yaml --vary "
+      "surface=carpet,concrete,marble`), %s trials each. The monitor must abort every push, "
+      "with the leg back at stance and no servo, supporting legs included, near its "
+      "shutdown.\n" % trials)
+print("| obstacle | surface | outcomes | leg at stance | overload joint (reading) | "
+      "manipulating-leg peak | largest peak of any servo | shutdowns |")
+print("|---|---|---|---|---|---|---|---|")
+every = []
+for sub, label in (("heavy", None), ("fixed", "fixed")):
+    res = json.load(open(out + "/" + sub + "/results.json"))
+    sw = json.load(open(out + "/" + sub + "/sweep.json"))
+    recs = {}
+    for t in res["trials"]:
+        recs.setdefault(t["scenario"], []).append(t)
+        every.append(t)
+    for v in sw["variants"]:
+        rs = recs.get(v["name"], [])
+        what = label or "%s kg" % v["values"]["objects.0.mass_kg"]
+        oc = ", ".join("%d %s" % (n, k) for k, n in sorted(v["outcomes"].items()))
+        joints = sorted({(t.get("overload") or {}).get("joint", "-") for t in rs})
+        readings = [abs((t.get("overload") or {}).get("effort", 0)) for t in rs if t.get("overload")]
+        peaks = [leg_peak(t) for t in rs]
+        anyp = [max(t.get("peak_abs_effort", {}).values() or [0.0]) for t in rs]
+        print("| %s | %s | %s | %d of %d | %s (%.0f-%.0f) | %.0f-%.0f | %.0f | %d |" % (
+            what, v["values"]["surface"], oc, sum(1 for t in rs if t.get("leg_at_stance")),
+            len(rs), ", ".join(joints), min(readings or [0]), max(readings or [0]),
+            min(peaks or [0]), max(peaks or [0]), max(anyp or [0]),
+            sum(1 for t in rs if t.get("shutdown"))))
+print("\nOver these %d trials: the largest effort any servo reached is %.0f; %d protective "
+      "shutdowns; %d ended overload_abort with the leg at stance." % (
+          len(every), max([max(t.get("peak_abs_effort", {}).values() or [0.0]) for t in every] or [0]),
+          sum(1 for t in every if t.get("shutdown")),
+          sum(1 for t in every if t.get("outcome") == "overload_abort" and t.get("leg_at_stance"))))
 PY
 echo "trip_mass: wrote results/trip_mass.md, results/trip_mass_sweep.json, results/figures/trip_mass*.png"
