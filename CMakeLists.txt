@@ -61,7 +61,8 @@ endif()
 # where models/ and scenarios/ live unless LEGI_ROOT says otherwise at run time
 set(LEGI_DEFAULT_ROOT "${PROJECT_SOURCE_DIR}")
 
-# modules, each using only the ones listed before it (DESIGN.md)
+# modules in the order of docs/architecture.md, each using only the ones before it, but for
+# media (experiment links it; CMake does not mind the order)
 foreach(module common scenario trajectory kinematics perception sim sensor legipulation control
                experiment batch media cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${module}/CMakeLists.txt)

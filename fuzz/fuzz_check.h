@@ -27,7 +27,7 @@ class Finding : public std::logic_error {
 // Checks one input; defined by each fuzz target (one per executable).
 Verdict Check(const uint8_t* data, size_t size);
 
-// A rejection must name `file` and fit on one line (DESIGN.md "Bad input").
+// A rejection must name `file` and fit on one line (docs/scenario.md "Errors").
 inline void CheckRejection(const InputError& e, const std::string& file) {
   const std::string what = e.what();
   if (e.file() != file || what.compare(0, file.size(), file) != 0) {

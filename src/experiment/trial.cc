@@ -20,9 +20,9 @@
 namespace legi::experiment {
 namespace {
 
-constexpr double kTiltFellDeg = 30.0;     // degree (DESIGN.md)
-constexpr double kCorridorAhead = 0.6;    // metre ahead of the torso front (DESIGN.md)
-constexpr double kCorridorMargin = 0.02;  // metre beyond the torso half width (DESIGN.md)
+constexpr double kTiltFellDeg = 30.0;     // degree (docs/outcomes.md)
+constexpr double kCorridorAhead = 0.6;    // metre ahead of the torso front (docs/outcomes.md)
+constexpr double kCorridorMargin = 0.02;  // metre beyond the torso half width (docs/outcomes.md)
 constexpr double kStepOverHeight = 0.05;  // metre: lower obstacles are stepped over
 
 struct TorsoPose {
@@ -287,7 +287,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   const auto half = TorsoHalfSize(sim.model());
   r.corridor = {half[0], half[0] + kCorridorAhead, half[1] + kCorridorMargin};
   // the part of the corridor the front legs can work in (an obstacle beyond it is not one to
-  // manipulate: DESIGN.md no_obstacle)
+  // manipulate: docs/outcomes.md no_obstacle)
   Corridor reachable = r.corridor;
   reachable.x_max_m = std::min(r.corridor.x_max_m, s.perception.workspace.x_max_m);
   auto obstacles_in = [&](const Corridor& c, std::vector<std::array<double, 3>>* poses) {
@@ -520,7 +520,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       r.first_attempt_outcome = Score(in);
     }
     // an overload is final: the obstacle is too heavy for this leg (the paper's behaviour); so
-    // is a servo that shut down (it stays off until reset: ROBOT.md). Lost status packets are
+    // is a servo that shut down (it stays off until reset: docs/robot.md). Lost status packets are
     // not: the next attempt starts afresh.
     if (ctl.overload()) break;
     if (ctl.fault() && sim.servos().shutdown(ctl.fault()->joint)) break;

@@ -248,7 +248,7 @@ TEST(Surfaces, ShippedFileOrdersFrictionAsThePaper) {
 TEST(ServoConfig, ShippedFileAndEffortScale) {
   ServoConfig c = LoadServoConfig(test::Source("models/weaver/servos.yaml"));
   EXPECT_EQ(c.effort_mapping, "present_current");
-  // the paper's threshold and shutdown as the MX-106's current in mA (ROBOT.md): 5.17 and
+  // the paper's threshold and shutdown as the MX-106's current in mA (docs/robot.md): 5.17 and
   // 5.65 N m at kt 1.615 N m/A, one register count 4.5 mA
   EXPECT_NEAR(c.TorqueFromEffort(3200), 5.17, 0.01);
   EXPECT_NEAR(c.TorqueFromEffort(3500), 5.65, 0.01);

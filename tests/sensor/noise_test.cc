@@ -50,7 +50,7 @@ std::pair<double, double> CentreStats(const DepthImage& im) {
 
 TEST(Noise, AxialSigmaFormula) {
   scenario::DepthNoiseParams p;
-  // Z^2 s / (f B): 0.08 / 21.2 px m at 1 m is 3.77 mm (ROBOT.md: about 4 mm), 0.5 mm at 0.36 m
+  // Z^2 s / (f B): 0.08 / 21.2 px m at 1 m is 3.77 mm (docs/robot.md: 3.8 mm), 0.5 mm at 0.36 m
   EXPECT_NEAR(AxialSigmaM(p, 1.0, 848), 0.08 / 21.2, 1e-12);
   EXPECT_NEAR(AxialSigmaM(p, 0.36, 848), 0.49e-3, 0.01e-3);
   EXPECT_NEAR(AxialSigmaM(p, 2.0, 848), 4 * 0.08 / 21.2, 1e-12);

@@ -101,7 +101,7 @@ TEST_F(RobotModel, StanceKeyframePutsTipsOnTheFloorWithTarsusVertical) {
     const mjtNum* r = d_->site_xmat + 9 * idx.tip_site[l];
     EXPECT_NEAR(r[6], -1.0, 1e-6) << "tarsus x axis points down";  // x axis z component
   }
-  // front tips beside the torso's front, not ahead of it (ROBOT.md)
+  // front tips beside the torso's front, not ahead of it (docs/robot.md)
   int torso = mj_name2id(m_, mjOBJ_GEOM, "torso");
   double front = m_->geom_size[3 * torso];
   EXPECT_LE(d_->site_xpos[3 * idx.tip_site[0]], front + 0.02);

@@ -272,7 +272,7 @@ TEST(ServoBusFaults, AFaultShutdownIsLimpButNotAnOverload) {
   EXPECT_TRUE(h.bank.any_shutdown());
   EXPECT_EQ(h.tau[1], 0.0);
   EXPECT_NE(h.tau[0], 0.0);
-  // stays off (ROBOT.md: until the scenario is reset)
+  // stays off (docs/robot.md: until the scenario is reset)
   for (int i = 2; i < 200; ++i) h.Cycle(i);
   EXPECT_TRUE(h.bank.shutdown(1));
   h.bank.Reset({0, 0, 0}, 1);

@@ -22,7 +22,7 @@ struct ManipulationParams {
   double shift_s = 1.0;    // second: torso shift before the legs move
   double unshift_s = 1.0;  // second: torso back to the middle at the end
   // tip speed and acceleration: 0.15 m/s, the middle of the sweep speeds that worked on the
-  // prototype (ROBOT.md: 0.12-0.18 m/s)
+  // prototype (docs/robot.md: 0.12-0.18 m/s)
   trajectory::MotionLimits limits{0.15, 1.0, 1.5, 6.0};
   std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
   // How the abort protects the servos (their shutdown, 3500, is close above the threshold, and

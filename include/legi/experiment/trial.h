@@ -26,12 +26,12 @@ struct TrialOptions {
   std::string video;            // when set: an H.264 MP4 of the trial (third-person view)
 };
 
-// The path corridor the obstacle must leave (DESIGN.md "Outcomes of a trial").
+// The path corridor the obstacle must leave (docs/outcomes.md).
 struct Corridor {
   double x_min_m = 0, x_max_m = 0, half_width_m = 0;
 };
 
-// A trial record (DESIGN.md "result.json"); fields that later stages fill stay null until then.
+// A trial record (docs/records.md); fields that later stages fill stay null until then.
 struct TrialRecord {
   std::string scenario;
   std::string file;

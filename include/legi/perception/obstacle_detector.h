@@ -114,8 +114,8 @@ struct Detection {
   double total_ms = 0.0;
   std::string pipeline;  // "legi" or "reference"
 
-  // DESIGN.md `perceive` JSON: detected, bbox {center_m, size_m, yaw_deg}, key_points_m,
-  // stage_ms, points; plus failed_stage, failure, ground_plane and clusters.
+  // the `perceive` JSON (docs/records.md): detected, bbox {center_m, size_m, yaw_deg},
+  // key_points_m, stage_ms, points, failed_stage, failure, ground_plane, clusters, counts.
   nlohmann::json ToJson() const;
 };
 

@@ -1,6 +1,6 @@
 // The simulated depth camera's settings (a RealSense D435): resolution, frame rate and noise.
 //
-// Plain data with D435 defaults (ROBOT.md "The sensor"); YAML is layered over the defaults and
+// Plain data with D435 defaults (docs/robot.md "The sensor"); YAML is layered over the defaults and
 // parsed strictly like the scenario file: unknown keys, wrong types and impossible values throw
 // legi::InputError naming the file and the key (for example "camera.noise.subpixel").
 //

@@ -1,4 +1,4 @@
-// The scenario spec: a YAML file (DESIGN.md "Scenario file") to a validated plain struct.
+// The scenario spec: a YAML file (docs/scenario.md) to a validated plain struct.
 //
 // Parsing is strict: unknown keys, wrong types, missing required keys and impossible values
 // throw legi::InputError naming the file and the key (for example "objects[0].mass_kg").
@@ -73,7 +73,7 @@ struct Scenario {
   Expect expect;
 };
 
-// Outcomes a trial can end with (DESIGN.md "Outcomes of a trial").
+// Outcomes a trial can end with (docs/outcomes.md).
 const std::vector<std::string>& Outcomes();
 
 // Reads and validates a scenario file. Throws legi::InputError.

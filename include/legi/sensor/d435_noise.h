@@ -1,5 +1,5 @@
-// The artefacts of an Intel RealSense D435 applied to an ideal depth image (ROBOT.md "The
-// sensor"), each switchable in scenario::DepthNoiseParams and seeded through legi::Rng.
+// The artefacts of an Intel RealSense D435 applied to an ideal depth image (docs/robot.md
+// "The sensor"), each switchable in scenario::DepthNoiseParams and seeded through legi::Rng.
 #pragma once
 
 #include "legi/common/depth_image.h"

@@ -44,8 +44,8 @@ class ServoBank {
   int64_t dropouts() const { return dropouts_; }  // status packets lost since Reset
   double true_effort(int i) const { return effort_[i]; }          // this step, no noise
   double peak_abs_effort(int i) const { return peak_abs_[i]; }    // since Reset, no noise
-  // torque off (limp) until Reset: the protective shutdown or a fault (ROBOT.md: as a real
-  // Dynamixel until a power cycle)
+  // torque off (limp) until Reset: the protective shutdown or a fault (docs/robot.md: as a
+  // real Dynamixel until a power cycle)
   bool shutdown(int i) const { return shutdown_[i]; }
   bool any_shutdown() const;
   // the protective shutdown (the servo reached the shutdown effort), not an injected fault
