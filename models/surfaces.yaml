@@ -1,8 +1,9 @@
 # Floor surfaces of the paper's experiments: sliding friction coefficients (dimensionless).
 #
 # object_friction: a cardboard or plastic object sliding on the floor. The paper orders them
-#   marble < concrete < carpet; ROBOT.md gives typical ranges (marble 0.2-0.3, concrete 0.5-0.6,
-#   carpet 0.6-0.8). We take the middle of each range.
+#   marble < concrete < carpet; docs/robot.md gives typical ranges (marble 0.2-0.3, concrete
+#   0.5-0.6, carpet 0.6-0.8). We take the middle of each range. ("ROBOT.md" in the source lines
+#   below is the project's robot notes, restated in docs/robot.md.)
 # tip_friction: the robot's rubber feet on the floor. Rubber on dry stone and carpet is usually
 #   quoted at 0.6-1.0 (engineering friction tables); we take a lower figure on polished marble.
 #   These only keep standing feet from sliding; the paper gives no figure.

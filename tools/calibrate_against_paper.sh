@@ -2,10 +2,10 @@
 # Calibration against the paper's published outcomes, of one figure of the model that no source
 # pins down and that decides Object 3. Two candidates, one at a time (never both, never a
 # per-scenario figure):
-#   friction    the object friction on carpet (ROBOT.md gives 0.6-0.8 for cardboard or plastic
+#   friction    the object friction on carpet (docs/robot.md gives 0.6-0.8 for cardboard or plastic
 #               on carpet; the paper only orders marble < concrete < carpet): a grid over
 #               0.6-1.0;
-#   coxa_model  which Dynamixel drives the coxa and coxat joints (not public; ROBOT.md): the
+#   coxa_model  which Dynamixel drives the coxa and coxat joints (not public; docs/robot.md): the
 #               MX-106 of every other joint, or the MX-64 (servo.models in servos.yaml).
 #
 # The paper's outcomes it fits: Object 2 (0.39 kg) pushed aside on carpet, Object 3 (1.45 kg)

@@ -2,10 +2,11 @@
 """Generates models/weaver/weaver.urdf and models/weaver/weaver.xml from one set of figures.
 
 The figures below are the single source of truth for the robot's geometry, masses, limits and
-stance. Both files are written from them, so they cannot drift apart; tests/sim/model_agreement_test
-checks it anyway (joint names, axes, limits, forward kinematics of every tip within 1 mm).
+stance. Both files are written from them, so they cannot drift apart; sim_model_test
+(tests/sim/model_test.cc) checks it anyway (joint names, axes, limits, forward kinematics of
+every tip within 1 mm).
 
-Sources (see ../shared/ROBOT.md):
+Sources (see docs/robot.md):
   - leg chain, masses, limits, torque and speed: CSIRO Bullet (OpenSHC bullet_insectoid.yaml)
   - torso size and corner mounts: our Weaver-like choice (torso <= 0.40 x 0.26 m, front and rear
     legs at the corners angled 45 deg), so that the paper's objects sit where the paper put them.
@@ -47,7 +48,7 @@ LIMITS = {
 JOINT_EFFORT = 8.4      # newton metre: MX-106 stall torque at 12 V
 JOINT_VELOCITY = 2.356  # radian per second: MX-106 no-load speed at 12 V
 
-# joint dynamics (our choice, see models/weaver/README.md)
+# joint dynamics (our choice, see docs/robot.md)
 ARMATURE = 0.02       # kg m^2: reflected rotor inertia of a 225:1 geared MX-106
 DAMPING = 0.05        # N m s / rad: gear train viscous loss (back-EMF is in the servo model)
 FRICTIONLOSS = 0.03   # N m: gear train dry friction
@@ -194,9 +195,9 @@ def mjcf():
        '<mujoco model="weaver">',
        '  <compiler angle="radian" autolimits="true"/>',
        # elliptic cones with a high impratio and noslip iterations keep standing feet from
-       # creeping (ROBOT.md); 1 ms steps
+       # creeping (docs/robot.md); 1 ms steps
        '  <option timestep="0.001" cone="elliptic" impratio="10" noslip_iterations="4"/>',
-       # a depth sensor must not be multisampled; no shadows (ROBOT.md render timings)
+       # a depth sensor must not be multisampled; no shadows (docs/robot.md render timings)
        '  <visual><quality offsamples="0" shadowsize="0"/><map znear="0.01" zfar="50"/>'
        '<global offwidth="1280" offheight="720"/></visual>',
        '  <default>',

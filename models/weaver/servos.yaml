@@ -1,6 +1,6 @@
 # Simulated Dynamixel servos of the Weaver-like robot (every joint the same model).
-# Read by the simulation (src/sim/servo.cc); figures from ROBOT.md (the project's robot facts)
-# unless noted.
+# Read by the simulation (src/sim/servo.cc); figures from docs/robot.md (the robot's facts and
+# their sources) unless noted.
 servo:
   model: MX-106
   stall_torque_nm: 8.4          # MX-106 at 12 V; also the joint effort limit in the URDF
@@ -21,8 +21,8 @@ servo:
   # What-if: effort_mapping: torque_proportional gives effort_full_scale * tau / stall
   # (4603 = 1023 * 4.5 at stall: the scale this model used before; no register reads it).
   # Other Dynamixel models a joint may use (joint_models; by default every joint is `model`).
-  # Which model drives which of Weaver's joints is not public (ROBOT.md).
-  # MX-64: 6.0 N m stall at 4.1 A, 12 V (kt 1.463 N m/A, ROBOT.md); no-load speed scaled from
+  # Which model drives which of Weaver's joints is not public (docs/robot.md).
+  # MX-64: 6.0 N m stall at 4.1 A, 12 V (kt 1.463 N m/A, docs/robot.md); no-load speed scaled from
   # this file's MX-106 figure by ROBOTIS's 12 V no-load speeds (63 rpm against 45 rpm).
   models:
     MX-64: {stall_torque_nm: 6.0, no_load_speed_rad_s: 3.30, torque_constant_nm_per_a: 1.463}
