@@ -28,7 +28,38 @@ std::string SelfPath() {
 }
 
 
-int Run(const std::string& file, int trial, bool seed_given, long long seed, const std::string& out,
+// A whole number of at least `min`, said in words (CLI11's own range check prints the type's
+// limits, "0 not in range 1 to 2147483647").
+CLI::Validator AtLeast(long long min) {
+  return CLI::Validator(
+      [min](std::string& text) -> std::string {
+        try {
+          size_t used = 0;
+          long long v = std::stoll(text, &used);
+          if (used == text.size() && v >= min) return "";
+        } catch (const std::exception&) {
+        }
+        return "'" + text + "' is not a whole number of at least " + std::to_string(min);
+      },
+      min > 0 ? "INT>=" + std::to_string(min) : "INT>=0");
+}
+
+// A number above zero, said in words.
+CLI::Validator Positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          size_t used = 0;
+          double v = std::stod(text, &used);
+          if (used == text.size() && v > 0) return "";
+        } catch (const std::exception&) {
+        }
+        return "'" + text + "' is not a number above zero";
+      },
+      "NUMBER>0");
+}
+
+int Run(const std::string& file, int trial, bool seed_given, long long seed, std::string out,
         const std::string& video, const std::string& log) {
   legi::scenario::Scenario s = legi::scenario::LoadScenario(file);
   legi::experiment::TrialOptions o;
@@ -37,13 +68,18 @@ int Run(const std::string& file, int trial, bool seed_given, long long seed, con
   o.seed = static_cast<uint64_t>(seed);
   o.log_dir = log;
   o.video = video;
+  // without --out the record goes to results/run/<scenario>/<trial>, and the line says where
+  if (out.empty()) out = "results/run/" + s.name + "/" + std::to_string(trial);
   legi::experiment::TrialRecord r = legi::experiment::RunTrial(s, o);
   nlohmann::json j = r.ToJson();
-  if (!out.empty()) legi::batch::WriteFileAtomic(out + "/result.json", j.dump(2) + "\n");
-  std::printf("%s trial %d seed %llu: %s (expected %s)%s%s\n", r.scenario.c_str(), r.trial,
-              static_cast<unsigned long long>(r.seed), r.outcome.c_str(),
-              r.expected_outcome.c_str(), r.note.empty() ? "" : " - ", r.note.c_str());
-  return kExitOk;
+  std::filesystem::create_directories(out);
+  legi::batch::WriteFileAtomic(out + "/result.json", j.dump(2) + "\n");
+  std::printf("%s trial %d seed %llu: %s (expected %s)%s%s; wrote %s/result.json\n",
+              r.scenario.c_str(), r.trial, static_cast<unsigned long long>(r.seed),
+              r.outcome.c_str(), r.expected_outcome.c_str(), r.note.empty() ? "" : " - ",
+              r.note.c_str(), out.c_str());
+  // as batch: 1 when the trial missed the scenario's expected outcome
+  return r.success ? kExitOk : kExitFailed;
 }
 
 }  // namespace
@@ -60,10 +96,11 @@ int main(int argc, char** argv) {
   long long run_seed = 0;
   run->add_option("scenario", run_file, "Scenario YAML file")->required();
   run->add_option("--trial", run_trial, "Trial index K (seed = scenario seed + K)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(AtLeast(0))->capture_default_str();
   CLI::Option* seed_opt = run->add_option("--seed", run_seed, "Seed (overrides seed + K)")
-                              ->check(CLI::NonNegativeNumber);
-  run->add_option("--out", run_out, "Output folder for result.json");
+                              ->check(AtLeast(0));
+  run->add_option("--out", run_out,
+                  "Output folder for result.json (default: results/run/SCENARIO/K)");
   run->add_option("--video", run_video, "Write an H.264 MP4 of the run");
   run->add_option("--log", run_log, "Write DIR/timeseries.csv (one row per control cycle)");
 
@@ -73,15 +110,16 @@ int main(int argc, char** argv) {
   std::string shard;
   batch->add_option("scenarios", bo.inputs, "Scenario files or folders")->required();
   batch->add_option("--trials", bo.trials, "Trials per scenario (default: the scenario's)")
-      ->check(CLI::PositiveNumber);
-  batch->add_option("--jobs", bo.jobs, "Parallel worker processes")->check(CLI::PositiveNumber);
+      ->check(AtLeast(1));
+  batch->add_option("--jobs", bo.jobs, "Parallel worker processes")
+      ->check(AtLeast(1))->capture_default_str();
   batch->add_option("--out", bo.out, "Output folder")->capture_default_str();
   batch->add_option("--baseline", bo.baseline, "results.json to compare success rates with");
   batch->add_option("--shard", shard, "Run only trials with index % N == K (K/N)");
   batch->add_flag("--resume", bo.resume, "Skip trials already in the output folder");
   batch->add_option("--junit", bo.junit, "Write a JUnit XML report");
   batch->add_option("--trial-timeout", bo.trial_timeout_s, "Seconds before a trial is killed")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(Positive())->capture_default_str();
 
   // sweep
   CLI::App* sweep = app.add_subcommand(
@@ -96,15 +134,15 @@ int main(int argc, char** argv) {
       ->required()
       ->allow_extra_args(false);
   sweep->add_option("--trials", so.trials, "Trials per variant (default: the scenario's)")
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeast(1));
   sweep->add_option("--jobs", so.jobs, "Parallel worker processes")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(AtLeast(1))->capture_default_str();
   sweep->add_option("--out", so.out, "Output folder (variants/, trials/, results.json, "
                                      "trials.csv, sweep.json)")->capture_default_str();
   sweep->add_flag("--resume", so.resume, "Skip trials already in the output folder");
   sweep->add_option("--shard", sweep_shard, "Run only trials with index % N == K (K/N)");
   sweep->add_option("--trial-timeout", so.trial_timeout_s, "Seconds before a trial is killed")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(Positive())->capture_default_str();
 
   // merge
   CLI::App* merge = app.add_subcommand("merge", "Merge batch folders (shards) into one report");

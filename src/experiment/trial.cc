@@ -215,7 +215,14 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   auto behaviours = scenario::LoadBehaviours(behaviours_file);
   auto bit = behaviours.find(s.behaviour);
   if (bit == behaviours.end()) {
-    throw InputError(s.file, "behaviour", "'" + s.behaviour + "' is not in " + behaviours_file);
+    std::string known;
+    for (const auto& kv : behaviours) known += (known.empty() ? "" : ", ") + kv.first;
+    // the project's own file by its place in the project, not this machine's path
+    std::string shown = behaviours_file;
+    const std::string root = ProjectRoot() + "/";
+    if (shown.rfind(root, 0) == 0) shown = shown.substr(root.size());
+    throw InputError(s.file, "behaviour",
+                     "'" + s.behaviour + "' is not in " + shown + " (known: " + known + ")");
   }
   const scenario::BehaviourSpec& behaviour = bit->second;
 

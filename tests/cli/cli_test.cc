@@ -95,6 +95,60 @@ TEST(Cli, RunWritesAResultRecord) {
   EXPECT_NE(r.output.find(j["outcome"].get<std::string>()), std::string::npos) << r.output;
 }
 
+// `run` keeps batch's contract: 1 when the trial misses the scenario's expected outcome, with
+// the record written all the same; without --out the record goes to results/run/NAME/K under
+// the working folder, and the summary line says where.
+TEST(Cli, RunExitsOneOnAMissedExpectationAndSaysWhereItWrote) {
+  std::string work = TempDir("run_default");
+  fs::create_directories(work);
+  // a copy of Object 2 that expects the monitor to trip: the 0.39 kg box is pushed aside
+  std::ifstream in(legi::test::Source("scenarios/paper/object2_carpet.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("outcome: cleared"), 16, "outcome: overload_abort");
+  std::ofstream(work + "/expects_abort.yaml") << text;
+  Result r = Legipulate("run expects_abort.yaml", "cd " + work + " &&");
+  EXPECT_EQ(r.code, 1) << r.output;
+  const std::string record = work + "/results/run/object2_carpet/0/result.json";
+  ASSERT_TRUE(fs::exists(record)) << r.output;
+  EXPECT_EQ(ReadJson(record)["outcome"], "cleared");
+  EXPECT_NE(r.output.find("results/run/object2_carpet/0/result.json"), std::string::npos)
+      << r.output;
+  fs::remove_all(work);
+}
+
+// An unknown behaviour is bad input that lists the known ones and names the behaviours file by
+// its place in the project, not by this machine's path.
+TEST(Cli, AnUnknownBehaviourListsTheKnownOnes) {
+  std::string work = TempDir("behaviour");
+  fs::create_directories(work);
+  std::ifstream in(legi::test::Source("scenarios/paper/object2_carpet.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("behaviour: push_aside"), 21, "behaviour: push_asid");
+  std::ofstream(work + "/typo.yaml") << text;
+  Result r = Legipulate("run " + work + "/typo.yaml --out " + work + "/out");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("'push_asid' is not in models/behaviours.yaml (known: "),
+            std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("push_aside"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(LEGI_SOURCE_DIR), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(work + "/out/result.json"));
+  fs::remove_all(work);
+}
+
+// Options' defaults in --help, and a count below one said in words (not the type's limits).
+TEST(Cli, HelpShowsDefaultsAndCountsAreCheckedInWords) {
+  Result h = Legipulate("batch --help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.output.find("--jobs INT:INT>=1=1"), std::string::npos) << h.output;
+  EXPECT_NE(h.output.find("--out TEXT=results/batch"), std::string::npos) << h.output;
+  EXPECT_NE(Legipulate("run --help").output.find("--trial INT:INT>=0=0"), std::string::npos);
+  Result z = Legipulate("batch " + legi::test::Source("scenarios/paper") + " --trials 0");
+  EXPECT_EQ(z.code, 2);
+  EXPECT_NE(z.output.find("'0' is not a whole number of at least 1"), std::string::npos)
+      << z.output;
+  EXPECT_EQ(z.output.find("2147483647"), std::string::npos) << z.output;
+}
+
 TEST(Cli, BadInputExitsTwoWithOneLineAndNoFiles) {
   std::string dir = TempDir("bad");
   fs::create_directories(dir);

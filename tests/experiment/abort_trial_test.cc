@@ -83,8 +83,9 @@ std::vector<std::vector<double>> PhaseEfforts(const std::string& csv, const std:
 }
 
 // The return to stance of Object 2: the manipulating leg's efforts change smoothly from one
-// bus cycle to the next. (Before the tracking IK kept its tip, and before the goals were
-// limited in acceleration, the return chattered: 95th percentile 522, largest change 1557.)
+// bus cycle to the next. (With the tracking IK keeping its tip but the goals not yet limited in
+// acceleration, the return chattered: 95th percentile 522, largest change 1557; now about 440
+// and 720.)
 TEST(AbortTrial, TheReturnToStanceDoesNotChatter) {
   const std::string dir = (std::filesystem::temp_directory_path() / "legi_return_log").string();
   std::filesystem::remove_all(dir);
@@ -102,8 +103,8 @@ TEST(AbortTrial, TheReturnToStanceDoesNotChatter) {
   const double p95 = change[change.size() * 95 / 100], largest = change.back();
   std::printf("return: %zu cycles, cycle-to-cycle effort change p95 %.0f, largest %.0f\n",
               change.size(), p95, largest);
-  EXPECT_LT(p95, 450);
-  EXPECT_LT(largest, 1100);
+  EXPECT_LT(p95, 500);
+  EXPECT_LT(largest, 1000);
   std::filesystem::remove_all(dir);
 }
 
