@@ -878,6 +878,14 @@ def _synthetic_sweep():
 def selftest():
     rng = np.random.default_rng(1)
     failures = []
+
+    def check_png(f):
+        if not os.path.isfile(f) or os.path.getsize(f) == 0:
+            failures.append("%s was not written or is empty" % f)
+        else:
+            with open(f, "rb") as fh:
+                if fh.read(8) != b"\x89PNG\r\n\x1a\n":
+                    failures.append("%s is not a PNG" % f)
     with tempfile.TemporaryDirectory(prefix="plot_results_") as tmp:
         runs = os.path.join(tmp, "runs")
         for scen in ("object1_carpet", "object2_carpet", "object3_carpet"):
@@ -901,13 +909,7 @@ def selftest():
             failures.append("plotting synthetic runs returned %d" % rc)
         for name in ("fig8_coxa_effort.png", "fig9_obj1_efforts.png", "fig12_tip_error.png",
                      "success_table.png"):
-            f = os.path.join(out, name)
-            if not os.path.isfile(f) or os.path.getsize(f) == 0:
-                failures.append("%s was not written or is empty" % f)
-            else:
-                with open(f, "rb") as fh:
-                    if fh.read(8) != b"\x89PNG\r\n\x1a\n":
-                        failures.append("%s is not a PNG" % f)
+            check_png(os.path.join(out, name))
         for name in ("success_table.md", "summary.md"):
             f = os.path.join(out, name)
             if not os.path.isfile(f) or os.path.getsize(f) == 0:
@@ -945,13 +947,7 @@ def selftest():
         if main(["--sweep", sweep, "--out", sweep_out]) != 0:
             failures.append("plotting a synthetic sweep.json did not return 0")
         for name in ("trip_mass.png", "trip_objects_0_position_mm_1.png"):
-            f = os.path.join(sweep_out, name)
-            if not os.path.isfile(f) or os.path.getsize(f) == 0:
-                failures.append("%s was not written or is empty" % f)
-            else:
-                with open(f, "rb") as fh:
-                    if fh.read(8) != b"\x89PNG\r\n\x1a\n":
-                        failures.append("%s is not a PNG" % f)
+            check_png(os.path.join(sweep_out, name))
         if sorted(os.listdir(sweep_out)) != ["trip_mass.png", "trip_objects_0_position_mm_1.png"]:
             failures.append("--sweep wrote %s" % sorted(os.listdir(sweep_out)))
         if main(["--sweep", results, "--out", sweep_out]) != 2:

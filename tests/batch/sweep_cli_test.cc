@@ -10,33 +10,17 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_util.h"
 #include "test_util.h"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int code;
-  std::string output;  // stdout and stderr
-};
+using legi::test::Legipulate;
+using legi::test::Result;
 
-Result Legipulate(const std::string& args) {
-  std::string cmd = std::string(LEGI_BINARY_DIR) + "/legipulate " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string TempDir(const std::string& name) {
-  std::string d = ::testing::TempDir() + "/legi_sweep_" + std::to_string(::getpid()) + "_" + name;
-  fs::remove_all(d);
-  return d;
-}
+std::string TempDir(const std::string& name) { return legi::test::TempDir("legi_sweep", name); }
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);

@@ -15,36 +15,17 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_util.h"
 #include "test_util.h"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int code;
-  std::string output;  // stdout and stderr
-};
+using legi::test::Legipulate;
+using legi::test::Result;
 
-// `env`: variable assignments for the program's environment, e.g. "LEGI_ROOT=/tmp/x"
-Result Legipulate(const std::string& args, const std::string& env = "") {
-  std::string cmd = (env.empty() ? "" : env + " ") + std::string(LEGI_BINARY_DIR) +
-                    "/legipulate " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-// a folder of this test process's own (two test runs at once must not share folders)
-std::string TempDir(const std::string& name) {
-  std::string d = ::testing::TempDir() + "/legi_cli_" + std::to_string(::getpid()) + "_" + name;
-  fs::remove_all(d);
-  return d;
-}
+std::string TempDir(const std::string& name) { return legi::test::TempDir("legi_cli", name); }
 
 json ReadJson(const std::string& path) {
   std::ifstream in(path);
@@ -102,10 +83,9 @@ TEST(Cli, RunExitsOneOnAMissedExpectationAndSaysWhereItWrote) {
   std::string work = TempDir("run_default");
   fs::create_directories(work);
   // a copy of Object 2 that expects the monitor to trip: the 0.39 kg box is pushed aside
-  std::ifstream in(legi::test::Source("scenarios/paper/object2_carpet.yaml"));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  text.replace(text.find("outcome: cleared"), 16, "outcome: overload_abort");
-  std::ofstream(work + "/expects_abort.yaml") << text;
+  legi::test::WriteEdited(legi::test::Source("scenarios/paper/object2_carpet.yaml"),
+                          work + "/expects_abort.yaml", "outcome: cleared",
+                          "outcome: overload_abort");
   Result r = Legipulate("run expects_abort.yaml", "cd " + work + " &&");
   EXPECT_EQ(r.code, 1) << r.output;
   const std::string record = work + "/results/run/object2_carpet/0/result.json";
@@ -121,10 +101,8 @@ TEST(Cli, RunExitsOneOnAMissedExpectationAndSaysWhereItWrote) {
 TEST(Cli, AnUnknownBehaviourListsTheKnownOnes) {
   std::string work = TempDir("behaviour");
   fs::create_directories(work);
-  std::ifstream in(legi::test::Source("scenarios/paper/object2_carpet.yaml"));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  text.replace(text.find("behaviour: push_aside"), 21, "behaviour: push_asid");
-  std::ofstream(work + "/typo.yaml") << text;
+  legi::test::WriteEdited(legi::test::Source("scenarios/paper/object2_carpet.yaml"),
+                          work + "/typo.yaml", "behaviour: push_aside", "behaviour: push_asid");
   Result r = Legipulate("run " + work + "/typo.yaml --out " + work + "/out");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("'push_asid' is not in models/behaviours.yaml (known: "),

@@ -14,26 +14,11 @@
 #include "legi/legipulation/sequence.h"
 #include "legi/scenario/behaviour_spec.h"
 #include "legi/sim/world.h"
+#include "paper_box.h"
 #include "test_util.h"
 
 namespace legi::control {
 namespace {
-
-// the paper's Object 2 as perfect perception reports it, the floor at ground_z (body frame)
-legipulation::ObstacleView BoxView(double ground_z, double x = 0.36, double y = -0.03) {
-  const double depth = 0.224, width = 0.300, height = 0.115;
-  legipulation::ObstacleView v;
-  const Eigen::Vector3d c(x, y, ground_z + height / 2);
-  const Eigen::Vector3d f = Eigen::Vector3d::UnitX(), l = Eigen::Vector3d::UnitY();
-  v.key_points_m[0] = c - depth / 2 * f + height / 2 * Eigen::Vector3d::UnitZ();
-  v.key_points_m[1] = c - depth / 2 * f;
-  v.key_points_m[2] = c - width / 2 * l;
-  v.key_points_m[3] = c + width / 2 * l;
-  v.key_points_m[4] = c + width / 2 * l + depth / 2 * f;
-  v.center_m = c;
-  v.ground_z_m = ground_z;
-  return v;
-}
 
 class AbortReturn : public ::testing::Test {
  protected:
@@ -60,7 +45,7 @@ class AbortReturn : public ::testing::Test {
   double FinalOffStance(const StanceParams& sp, double abort_after_s, bool* aborted,
                         double x = 0.36, double y = -0.03) {
     StanceController stance(kin_, stance_q_, sp);
-    auto view = BoxView(ground_z_, x, y);
+    auto view = test::PaperBoxView(ground_z_, x, y);
     const int leg = legipulation::ChooseLegs("auto", push_aside_, view)[0];
     ManipulationParams mp;
     mp.servo.stall_torque_nm = 0;  // ideal servos: no load cap

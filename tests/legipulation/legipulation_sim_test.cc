@@ -24,6 +24,7 @@
 #include "legi/legipulation/sequence.h"
 #include "legi/scenario/behaviour_spec.h"
 #include "legi/sim/world.h"
+#include "paper_box.h"
 #include "test_util.h"
 
 namespace legi {
@@ -34,20 +35,9 @@ namespace {
 constexpr double kBoxX = 0.36, kBoxY = -0.03;
 constexpr double kBoxDepth = 0.224, kBoxWidth = 0.300, kBoxHeight = 0.115;
 
-// the key points as a perfect perception reports them (perception::KeyPoints of the box,
-// written out: the paper's Figure 4 order, body frame with the floor at ground_z)
+// the key points as a perfect perception reports them (tests/paper_box.h)
 legipulation::ObstacleView BoxView(double ground_z) {
-  legipulation::ObstacleView v;
-  const Eigen::Vector3d c(kBoxX, kBoxY, ground_z + kBoxHeight / 2);
-  const Eigen::Vector3d f = Eigen::Vector3d::UnitX(), l = Eigen::Vector3d::UnitY();
-  v.key_points_m[0] = c - kBoxDepth / 2 * f + kBoxHeight / 2 * Eigen::Vector3d::UnitZ();
-  v.key_points_m[1] = c - kBoxDepth / 2 * f;
-  v.key_points_m[2] = c - kBoxWidth / 2 * l;
-  v.key_points_m[3] = c + kBoxWidth / 2 * l;
-  v.key_points_m[4] = c + kBoxWidth / 2 * l + kBoxDepth / 2 * f;
-  v.center_m = c;
-  v.ground_z_m = ground_z;
-  return v;
+  return test::PaperBoxView(ground_z, kBoxX, kBoxY);
 }
 
 struct TorsoPose {

@@ -1,0 +1,57 @@
+// Running the real `legipulate` program from a test, as a user's shell would.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace legi::test {
+
+struct Result {
+  int code;            // the exit code (-1 when the program did not exit normally)
+  std::string output;  // stdout and stderr
+};
+
+// `env`: what goes before the program on its command line, e.g. "LEGI_ROOT=/tmp/x" or
+// "cd DIR &&"
+inline Result Legipulate(const std::string& args, const std::string& env = "") {
+  std::string cmd = (env.empty() ? "" : env + " ") + std::string(LEGI_BINARY_DIR) +
+                    "/legipulate " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// a folder of this test process's own, empty (two test runs at once must not share folders)
+inline std::string TempDir(const std::string& prefix, const std::string& name) {
+  std::string d = ::testing::TempDir() + "/" + prefix + "_" + std::to_string(::getpid()) + "_" +
+                  name;
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+// a file's whole text
+inline std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// a copy of a project file at `to` with the first `what` replaced by `with`
+inline void WriteEdited(const std::string& from, const std::string& to, const std::string& what,
+                        const std::string& with) {
+  std::string text = ReadText(from);
+  text.replace(text.find(what), what.size(), with);
+  std::ofstream(to) << text;
+}
+
+}  // namespace legi::test
