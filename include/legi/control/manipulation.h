@@ -81,7 +81,7 @@ struct ManipulationParams {
 // The servo bus as the controller reads it in one cycle.
 struct BusReadings {
   JointArray positions{};  // radian, present positions of the last status packets
-  JointArray efforts{};    // present load, the paper's effort scale
+  JointArray efforts{};    // present current, mA (the paper's effort)
   std::array<bool, 30> fresh{};           // the status packet arrived this cycle
   std::array<bool, 30> hardware_error{};  // the servo reports a hardware error (torque off)
   // every servo answered with no error (what a plain positions-and-efforts cycle means)
