@@ -68,9 +68,29 @@ sim::WorldSpec TrialWorld(const scenario::Scenario& s, uint64_t seed, const sim:
   return sim::BuildWorld(s, f, rng);
 }
 
+// The scenario's behaviour from the behaviours file. Throws legi::InputError naming the
+// scenario's key, the known behaviours and the file (by its place in the project).
+scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o) {
+  const std::string behaviours_file =
+      o.behaviours.empty() ? ProjectPath("models/behaviours.yaml") : o.behaviours;
+  auto behaviours = scenario::LoadBehaviours(behaviours_file);
+  auto bit = behaviours.find(s.behaviour);
+  if (bit == behaviours.end()) {
+    std::string known;
+    for (const auto& kv : behaviours) known += (known.empty() ? "" : ", ") + kv.first;
+    std::string shown = behaviours_file;
+    const std::string root = ProjectRoot() + "/";
+    if (shown.rfind(root, 0) == 0) shown = shown.substr(root.size());
+    throw InputError(s.file, "behaviour",
+                     "'" + s.behaviour + "' is not in " + shown + " (known: " + known + ")");
+  }
+  return bit->second;
+}
+
 }  // namespace
 
 void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
+  TrialBehaviour(s, o);
   sim::WorldSpec world = TrialWorld(s, TrialSeed(s, o), o.files);
   sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos));
   sim::CheckPlacement(s, sim);
@@ -210,21 +230,7 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
   r.expected_outcome = s.expect.outcome;
 
   // the behaviour, as data
-  const std::string behaviours_file =
-      o.behaviours.empty() ? ProjectPath("models/behaviours.yaml") : o.behaviours;
-  auto behaviours = scenario::LoadBehaviours(behaviours_file);
-  auto bit = behaviours.find(s.behaviour);
-  if (bit == behaviours.end()) {
-    std::string known;
-    for (const auto& kv : behaviours) known += (known.empty() ? "" : ", ") + kv.first;
-    // the project's own file by its place in the project, not this machine's path
-    std::string shown = behaviours_file;
-    const std::string root = ProjectRoot() + "/";
-    if (shown.rfind(root, 0) == 0) shown = shown.substr(root.size());
-    throw InputError(s.file, "behaviour",
-                     "'" + s.behaviour + "' is not in " + shown + " (known: " + known + ")");
-  }
-  const scenario::BehaviourSpec& behaviour = bit->second;
+  const scenario::BehaviourSpec behaviour = TrialBehaviour(s, o);
 
   // world of this trial, seeded from (scenario seed, trial)
   scenario::ServoConfig servo = scenario::LoadServoConfig(o.files.servos);

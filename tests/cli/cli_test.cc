@@ -110,6 +110,11 @@ TEST(Cli, AnUnknownBehaviourListsTheKnownOnes) {
   EXPECT_NE(r.output.find("push_aside"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find(LEGI_SOURCE_DIR), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(work + "/out/result.json"));
+  // a batch finds it before it writes anything
+  Result b = Legipulate("batch " + work + "/typo.yaml --trials 1 --out " + work + "/batch");
+  EXPECT_EQ(b.code, 2) << b.output;
+  EXPECT_NE(b.output.find("'push_asid' is not in"), std::string::npos) << b.output;
+  EXPECT_FALSE(fs::exists(work + "/batch")) << "a batch with bad input wrote its folder";
   fs::remove_all(work);
 }
 
