@@ -273,8 +273,23 @@ int FinishBatch(const std::vector<scenario::Scenario>& scenarios, std::vector<js
   std::ostringstream csv;
   csv << "scenario,trial,seed,expected_outcome,outcome,success,leg,key_point_error_m,"
          "tip_rms_error_m,tip_max_error_m,overload_triggered,shutdown,robot_fell,"
-         "perception_hz,sim_time_s,wall_time_s\n";
+         "perception_hz,sim_time_s,wall_time_s,attempts,first_attempt_outcome,"
+         "manipulating_leg_peak_effort\n";
   for (const auto& r : records) {
+    // the manipulating leg's (both front legs' for "both") largest effort over the trial
+    std::string peak;
+    if (r.contains("peak_abs_effort") && r["peak_abs_effort"].is_object() && r.contains("leg") &&
+        r["leg"].is_string() && !r["leg"].get<std::string>().empty()) {
+      const std::string leg = r["leg"].get<std::string>();
+      double m = 0;
+      for (const auto& [joint, value] : r["peak_abs_effort"].items()) {
+        const std::string of = joint.substr(0, 2);
+        if ((leg == "both" ? (of == "AL" || of == "AR") : of == leg) && value.is_number()) {
+          m = std::max(m, value.get<double>());
+        }
+      }
+      peak = Num(json(m));
+    }
     auto f = [&](const char* k) { return r.contains(k) ? Num(r[k]) : std::string(); };
     auto s = [&](const char* k) {
       return r.contains(k) && r[k].is_string() ? Csv(r[k].get<std::string>()) : std::string();
@@ -283,7 +298,8 @@ int FinishBatch(const std::vector<scenario::Scenario>& scenarios, std::vector<js
         << "," << s("outcome") << "," << f("success") << "," << s("leg") << ","
         << f("key_point_error_m") << "," << f("tip_rms_error_m") << "," << f("tip_max_error_m")
         << "," << f("overload_triggered") << "," << f("shutdown") << "," << f("robot_fell") << ","
-        << f("perception_hz") << "," << f("sim_time_s") << "," << f("wall_time_s") << "\n";
+        << f("perception_hz") << "," << f("sim_time_s") << "," << f("wall_time_s") << ","
+        << f("attempts") << "," << s("first_attempt_outcome") << "," << peak << "\n";
   }
   WriteFileAtomic(out + "/trials.csv", csv.str());
 

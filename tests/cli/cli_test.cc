@@ -165,7 +165,25 @@ TEST(Cli, BatchIsTheSameWithOneOrTwoJobs) {
   json ja = ReadJson(a + "/results.json"), jb = ReadJson(b + "/results.json");
   EXPECT_EQ(ja["trials"].size(), 6u);
   EXPECT_EQ(Comparable(ja), Comparable(jb));
-  EXPECT_TRUE(fs::exists(a + "/trials.csv"));
+  ASSERT_TRUE(fs::exists(a + "/trials.csv"));
+  {
+    // the columns a user sorts and filters by, and a row's manipulating-leg peak is its record's
+    std::ifstream csv(a + "/trials.csv");
+    std::string header, row;
+    std::getline(csv, header);
+    std::getline(csv, row);
+    EXPECT_NE(header.find(",attempts,first_attempt_outcome,manipulating_leg_peak_effort"),
+              std::string::npos) << header;
+    const json& t = ja["trials"][0];
+    double peak = 0;
+    for (const auto& [joint, v] : t["peak_abs_effort"].items()) {
+      if (joint.rfind(t["leg"].get<std::string>() + "_", 0) == 0) peak = std::max(peak, v.get<double>());
+    }
+    const std::string last = row.substr(row.rfind(',') + 1);
+    EXPECT_NEAR(std::stod(last), peak, 1e-3 * peak) << row;
+    EXPECT_NE(row.find("," + t["first_attempt_outcome"].get<std::string>() + ","), std::string::npos)
+        << row;
+  }
   EXPECT_EQ(ja["version"], 1);
   for (const char* k : {"legipulate", "mujoco", "gl_renderer", "compiler", "cpu"}) {
     EXPECT_TRUE(ja["environment"].contains(k)) << k;
