@@ -2,6 +2,7 @@
 // each): an obstacle the leg cannot move ends in an overload abort with the leg back at stance,
 // no servo anywhere near its shutdown; and the return to stance is smooth, not chattering.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -87,7 +88,9 @@ std::vector<std::vector<double>> PhaseEfforts(const std::string& csv, const std:
 // acceleration, the return chattered: 95th percentile 522, largest change 1557; now about 440
 // and 720.)
 TEST(AbortTrial, TheReturnToStanceDoesNotChatter) {
-  const std::string dir = (std::filesystem::temp_directory_path() / "legi_return_log").string();
+  // a folder of this test process's own: two test runs at once must not share it
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("legi_return_log_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(dir);
   TrialRecord r = RunScenario("scenarios/paper/object2_carpet.yaml", 0, dir);
   ASSERT_EQ(r.outcome, "cleared");
