@@ -56,6 +56,13 @@ ManipulationController::ManipulationController(const StanceController& stance,
   for (int leg : legs_) starts.push_back(stance_.stance_tips()[leg] - s3);
   BuildPlans(starts);
   last_goals_ = stance_.stance_q();
+  // the legs the supporting monitor watches, and the servo figures the load cap uses
+  if (params_.watch_supporting) {
+    for (int l = 0; l < 6; ++l) {
+      if (std::find(legs_.begin(), legs_.end(), l) == legs_.end()) supporting_.push_back(l);
+    }
+  }
+  for (int j = 0; j < 5; ++j) joint_servo_[j] = params_.servo.ForJoint(j);
 }
 
 void ManipulationController::BuildPlans(const std::vector<Eigen::Vector3d>& starts) {
@@ -154,16 +161,10 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   }
   // overload: abandon the motion at once, before a servo reaches its shutdown; the supporting
   // legs are watched too
-  std::vector<int> supporting;
-  if (params_.watch_supporting) {
-    for (int l = 0; l < 6; ++l) {
-      if (std::find(legs_.begin(), legs_.end(), l) == legs_.end()) supporting.push_back(l);
-    }
-  }
   bool aborted = false;
   if (phase_ == Phase::kMotion && !overload_) {
     overload_ = monitor_.Check(t, efforts, legs_);
-    if (!overload_) overload_ = support_monitor_.Check(t, efforts, supporting);
+    if (!overload_) overload_ = support_monitor_.Check(t, efforts, supporting_);
     if (overload_) {
       Abandon(t, positions);
       aborted = true;
@@ -174,7 +175,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   double feed = 1.0;
   if (phase_ == Phase::kMotion && params_.caution_frac < 1) {
     const double ratio = std::max(monitor_.LoadRatio(efforts, legs_),
-                                  support_monitor_.LoadRatio(efforts, supporting));
+                                  support_monitor_.LoadRatio(efforts, supporting_));
     const double left = std::clamp((1.0 - ratio) / (1.0 - params_.caution_frac), 0.0, 1.0);
     feed = std::max(params_.min_feed, left * left);
   }
@@ -303,10 +304,6 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
                                 std::min(v_max, goal_speed_[k] + dv));
     out.goals[k] = last_goals_[k] + v * dt;
   }
-  for (int k = 0; k < 30; ++k) {
-    goal_speed_[k] = dt > 0 && !aborted && !bus.hardware_error[k]
-                         ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
-  }
   out.ik_error_m = err;
   max_ik_error_m_ = std::max(max_ik_error_m_, err);
   // the goals' velocity, low passed so that an IK that hesitates between ticks does not turn
@@ -314,6 +311,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   const double alpha = dt > 0 ? dt / (dt + params_.feedforward_time_constant_s) : 0.0;
   for (int k = 0; k < 30; ++k) {
     double v = dt > 0 && !aborted ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
+    goal_speed_[k] = bus.hardware_error[k] ? 0.0 : v;  // the acceleration limit's next reference
     ff_velocity_[k] += alpha * (v - ff_velocity_[k]);
     out.goal_velocity[k] = ff_velocity_[k];
   }
@@ -322,7 +320,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
       (phase_ == Phase::kMotion || phase_ == Phase::kReturn)) {
     for (int leg : legs_) {
       for (int j = 0; j < 5; ++j) {
-        const scenario::ServoConfig sv = params_.servo.ForJoint(j);
+        const scenario::ServoConfig& sv = joint_servo_[j];
         const double nm_per_radps =
             sv.stall_torque_nm * sv.velocity_feedforward / sv.no_load_speed_rad_s;
         const int k = leg * 5 + j;

@@ -412,14 +412,10 @@ TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
       log.open(o.log_dir + "/timeseries.csv");
       log << "sim_time,attempt,phase,segment,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z,"
              "ik_error_m";
-      for (int k = 0; k < 30; ++k) {
-        log << ",effort_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
-      }
-      for (int k = 0; k < 30; ++k) {
-        log << ",q_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
-      }
-      for (int k = 0; k < 30; ++k) {
-        log << ",goal_" << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
+      for (const char* column : {",effort_", ",q_", ",goal_"}) {
+        for (int k = 0; k < 30; ++k) {
+          log << column << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
+        }
       }
       log << "\n";
     }

@@ -149,6 +149,8 @@ class ManipulationController {
   ManipulationParams params_;
   std::vector<int> legs_;
   legipulation::OverloadMonitor monitor_, support_monitor_;
+  std::vector<int> supporting_;  // the legs support_monitor_ watches (none unless watch_supporting)
+  std::array<scenario::ServoConfig, 5> joint_servo_;  // params_.servo.ForJoint(j)
   Eigen::Vector2d shift_ = Eigen::Vector2d::Zero();
   std::vector<legipulation::LegPlan> plans_;
   std::vector<trajectory::Trajectory> returns_;
