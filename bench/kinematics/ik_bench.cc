@@ -53,7 +53,7 @@ std::vector<Target> WorkspaceTargets(const LegChain& chain) {
   std::vector<Target> t;
   for (int k = 0; k < 256; ++k) {
     LegVector q;
-    for (int i = 0; i < legi::kinematics::kLegJoints; ++i) {
+    for (int i = 0; i < legi::kJointsPerLeg; ++i) {
       q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower,
                                                     chain.joints()[i].upper)(rng);
     }

@@ -39,7 +39,7 @@ ManipulationController::ManipulationController(const StanceController& stance,
   } else {
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     int n = 0;
-    for (int l = 0; l < 6; ++l) {
+    for (int l = 0; l < kLegs; ++l) {
       if (std::find(legs_.begin(), legs_.end(), l) != legs_.end()) continue;
       if (params_.not_supporting[l]) continue;
       c += stance_.stance_tips()[l].head<2>();
@@ -58,11 +58,11 @@ ManipulationController::ManipulationController(const StanceController& stance,
   last_goals_ = stance_.stance_q();
   // the legs the supporting monitor watches, and the servo figures the load cap uses
   if (params_.watch_supporting) {
-    for (int l = 0; l < 6; ++l) {
+    for (int l = 0; l < kLegs; ++l) {
       if (std::find(legs_.begin(), legs_.end(), l) == legs_.end()) supporting_.push_back(l);
     }
   }
-  for (int j = 0; j < 5; ++j) joint_servo_[j] = params_.servo.ForJoint(j);
+  for (int j = 0; j < kJointsPerLeg; ++j) joint_servo_[j] = params_.servo.ForJoint(j);
 }
 
 void ManipulationController::BuildPlans(const std::vector<Eigen::Vector3d>& starts) {
@@ -85,7 +85,7 @@ void ManipulationController::BuildPlans(const std::vector<Eigen::Vector3d>& star
 }
 
 JointArray ManipulationController::Solve(const Eigen::Vector2d& shift,
-                                         const std::array<Eigen::Vector3d, 6>& tips, double* err) {
+                                         const PerLeg<Eigen::Vector3d>& tips, double* err) {
   return stance_.Goals(shift, tips, last_goals_, err);
 }
 
@@ -93,10 +93,10 @@ void ManipulationController::Abandon(double t, const JointArray& positions) {
   // hold where the legs are: goals at the measured positions, nothing fed forward, so the load
   // falls this cycle; the return starts from there, first backing off along the push's reverse
   for (int leg : legs_) {
-    for (int j = 0; j < 5; ++j) {
-      last_goals_[leg * 5 + j] = positions[leg * 5 + j];
-      ff_velocity_[leg * 5 + j] = 0;
-      trim_[leg * 5 + j] = 0;
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      last_goals_[JointIndex(leg, j)] = positions[JointIndex(leg, j)];
+      ff_velocity_[JointIndex(leg, j)] = 0;
+      trim_[JointIndex(leg, j)] = 0;
     }
   }
   Eigen::Vector3d back_off = Eigen::Vector3d::Zero();
@@ -115,7 +115,7 @@ void ManipulationController::StartReturn(double t, const JointArray& positions,
   for (int leg : legs_) {
     // from where the tip really is (encoders through the URDF), back to its stance
     kinematics::LegVector q;
-    for (int j = 0; j < 5; ++j) q[j] = positions[leg * 5 + j];
+    for (int j = 0; j < kJointsPerLeg; ++j) q[j] = positions[JointIndex(leg, j)];
     Eigen::Vector3d from = stance_.kinematics().leg(leg).TipPose(q).translation();
     Eigen::Vector3d mount = stance_.kinematics().leg(leg).mount().translation();
     returns_.push_back(legipulation::ReturnToStance(from, stance_.stance_tips()[leg] - s3,
@@ -137,10 +137,10 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   const JointArray& efforts = bus.efforts;
   ControlOutput out;
   // the bus: cycles without a status packet, per servo
-  for (int k = 0; k < 30; ++k) silent_cycles_[k] = bus.fresh[k] ? 0 : silent_cycles_[k] + 1;
+  for (int k = 0; k < kJoints; ++k) silent_cycles_[k] = bus.fresh[k] ? 0 : silent_cycles_[k] + 1;
   if (last_t_ < 0) known_errors_ = bus.hardware_error;
   auto manipulating = [&](int k) {
-    return std::find(legs_.begin(), legs_.end(), k / 5) != legs_.end();
+    return std::find(legs_.begin(), legs_.end(), LegOf(k)) != legs_.end();
   };
   const double dt = last_t_ >= 0 ? t - last_t_ : 0;
   const auto& threshold = params_.overload_threshold;
@@ -150,8 +150,8 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   if ((phase_ == Phase::kMotion || phase_ == Phase::kReturn) && dt > 0 &&
       params_.trim_time_constant_s > 0) {
     for (int leg : legs_) {
-      for (int j = 0; j < 5; ++j) {
-        const int k = leg * 5 + j;
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        const int k = JointIndex(leg, j);
         if (std::abs(efforts[k]) >= params_.caution_frac * threshold[j]) continue;
         trim_[k] = std::clamp(trim_[k] + dt / params_.trim_time_constant_s *
                                              (last_goals_[k] - positions[k]),
@@ -186,7 +186,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   };
   // a servo fault while a leg is in the air: abandon the motion and go back, as on overload
   if (phase_ == Phase::kMotion && !overload_ && !fault_) {
-    for (int k = 0; k < 30 && !fault_; ++k) {
+    for (int k = 0; k < kJoints && !fault_; ++k) {
       if (bus.hardware_error[k] && !known_errors_[k]) {
         fault_ = FaultEvent{t, k, "hardware error (torque off)"};
       } else if (manipulating(k) && silent_cycles_[k] > params_.max_silent_cycles) {
@@ -213,7 +213,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
     std::vector<Eigen::Vector3d> starts;
     for (int leg : legs_) {
       kinematics::LegVector q;
-      for (int j = 0; j < 5; ++j) q[j] = positions[leg * 5 + j];
+      for (int j = 0; j < kJointsPerLeg; ++j) q[j] = positions[JointIndex(leg, j)];
       starts.push_back(stance_.kinematics().leg(leg).TipPose(q).translation());
     }
     BuildPlans(starts);
@@ -234,7 +234,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   auto goals_at = [&](double c, std::vector<std::pair<int, Eigen::Vector3d>>* desired,
                       double* err) {
     segment.clear();
-    std::array<Eigen::Vector3d, 6> tips = stance_.stance_tips();
+    PerLeg<Eigen::Vector3d> tips = stance_.stance_tips();
     Eigen::Vector2d shift = shift_;
     desired->clear();
     switch (phase_) {
@@ -264,7 +264,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   };
   auto fastest = [&](const JointArray& g) {
     double m = 0;
-    for (int k = 0; k < 30; ++k) {
+    for (int k = 0; k < kJoints; ++k) {
       if (!bus.hardware_error[k]) m = std::max(m, std::abs(g[k] - last_goals_[k]));
     }
     return dt > 0 ? m / dt : 0.0;
@@ -284,19 +284,19 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   // load spike); the return's goals leave from there, limited in speed and acceleration
   if (aborted) {
     for (int leg : legs_) {
-      for (int j = 0; j < 5; ++j) out.goals[leg * 5 + j] = positions[leg * 5 + j];
+      for (int j = 0; j < kJointsPerLeg; ++j) out.goals[JointIndex(leg, j)] = positions[JointIndex(leg, j)];
     }
   }
   // a servo with torque off follows nothing: its goal (and the next cycle's IK seed) is where
   // it is, so that the IK works with the joint as it hangs
-  for (int k = 0; k < 30; ++k) {
+  for (int k = 0; k < kJoints; ++k) {
     if (bus.hardware_error[k]) out.goals[k] = last_goals_[k] = positions[k];
   }
   // what the slower clock could not bring within the limit (an IK still converging) is rate
   // limited, as a servo's profile velocity would, and its change of speed too, as a servo's
   // profile acceleration would: a goal that is rate limited on one cycle and not on the next
   // steps and stops on alternate cycles, and the efforts chatter
-  for (int k = 0; k < 30 && dt > 0 && !aborted; ++k) {
+  for (int k = 0; k < kJoints && dt > 0 && !aborted; ++k) {
     const double dv = params_.max_joint_accel_radps2 * dt;
     const double v_max = params_.max_joint_speed_radps;
     const double v = std::clamp((out.goals[k] - last_goals_[k]) / dt,
@@ -309,7 +309,7 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   // the goals' velocity, low passed so that an IK that hesitates between ticks does not turn
   // into torque spikes through the servos' feedforward
   const double alpha = dt > 0 ? dt / (dt + params_.feedforward_time_constant_s) : 0.0;
-  for (int k = 0; k < 30; ++k) {
+  for (int k = 0; k < kJoints; ++k) {
     double v = dt > 0 && !aborted ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
     goal_speed_[k] = bus.hardware_error[k] ? 0.0 : v;  // the acceleration limit's next reference
     ff_velocity_[k] += alpha * (v - ff_velocity_[k]);
@@ -319,11 +319,11 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   if (params_.servo.stall_torque_nm > 0 && params_.servo.kp_nm_per_rad > 0 &&
       (phase_ == Phase::kMotion || phase_ == Phase::kReturn)) {
     for (int leg : legs_) {
-      for (int j = 0; j < 5; ++j) {
+      for (int j = 0; j < kJointsPerLeg; ++j) {
         const scenario::ServoConfig& sv = joint_servo_[j];
         const double nm_per_radps =
             sv.stall_torque_nm * sv.velocity_feedforward / sv.no_load_speed_rad_s;
-        const int k = leg * 5 + j;
+        const int k = JointIndex(leg, j);
         if (bus.hardware_error[k]) continue;
         const double cap = params_.stall_cap_frac * sv.TorqueFromEffort(threshold[j]);
         const double reach = cap / sv.kp_nm_per_rad;
@@ -342,10 +342,10 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   if (phase_ == Phase::kUnshift || phase_ == Phase::kDone) {
     const double fade = phase_ == Phase::kDone ? 0.0 : 1.0 - SmoothStep(now / params_.unshift_s);
     for (int leg : legs_) {
-      for (int j = 0; j < 5; ++j) out.goals[leg * 5 + j] += fade * trim_[leg * 5 + j];
+      for (int j = 0; j < kJointsPerLeg; ++j) out.goals[JointIndex(leg, j)] += fade * trim_[JointIndex(leg, j)];
     }
   } else {
-    for (int k = 0; k < 30; ++k) out.goals[k] += trim_[k];
+    for (int k = 0; k < kJoints; ++k) out.goals[k] += trim_[k];
   }
   last_t_ = t;
   out.phase = phase_;

@@ -13,9 +13,9 @@ double SmoothStep(double s) {
 StanceController::StanceController(const kinematics::RobotKinematics& kin,
                                    const JointArray& stance_q, const StanceParams& params)
     : kin_(kin), stance_q_(stance_q), params_(params) {
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     kinematics::LegVector q;
-    for (int j = 0; j < 5; ++j) q[j] = stance_q[l * 5 + j];
+    for (int j = 0; j < kJointsPerLeg; ++j) q[j] = stance_q[JointIndex(l, j)];
     tips_[l] = kin_.leg(l).TipPose(q).translation();
   }
 }
@@ -23,7 +23,7 @@ StanceController::StanceController(const kinematics::RobotKinematics& kin,
 Eigen::Vector2d StanceController::SupportShift(int lifted_leg) const {
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   int n = 0;
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     if (l == lifted_leg) continue;
     c += tips_[l].head<2>();
     ++n;
@@ -44,19 +44,19 @@ Eigen::Vector3d StanceController::LiftedTip(int leg) const {
 }
 
 JointArray StanceController::Goals(const Eigen::Vector2d& shift,
-                                   const std::array<Eigen::Vector3d, 6>& tips,
+                                   const PerLeg<Eigen::Vector3d>& tips,
                                    const JointArray& seed, double* worst_error_m) const {
   JointArray out;
   const Eigen::Vector3d down(0, 0, -1);
   double worst = 0;
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     kinematics::LegVector q;
-    for (int j = 0; j < 5; ++j) q[j] = seed[l * 5 + j];
+    for (int j = 0; j < kJointsPerLeg; ++j) q[j] = seed[JointIndex(l, j)];
     // the torso moves by shift: in the moved body frame the tip is at tip - shift
     Eigen::Vector3d target = tips[l];
     target.head<2>() -= shift;
     kinematics::Posture posture;
-    for (int j = 0; j < 5; ++j) posture.q[j] = stance_q_[l * 5 + j];
+    for (int j = 0; j < kJointsPerLeg; ++j) posture.q[j] = stance_q_[JointIndex(l, j)];
     posture.gain = params_.posture_gain;
     posture.max_step_rad = params_.posture_max_step_rad;
     kinematics::IkResult r = kinematics::TrackIk(kin_.leg(l), target, &down, q, 8, 0.02,
@@ -71,7 +71,7 @@ JointArray StanceController::Goals(const Eigen::Vector2d& shift,
       }
     }
     worst = std::max(worst, r.position_error_m);
-    for (int j = 0; j < 5; ++j) out[l * 5 + j] = r.q[j];
+    for (int j = 0; j < kJointsPerLeg; ++j) out[JointIndex(l, j)] = r.q[j];
   }
   if (worst_error_m) *worst_error_m = worst;
   return out;

@@ -7,6 +7,7 @@
 #include "legi/common/paths.h"
 #include "legi/control/stance.h"
 #include "legi/control/manipulation.h"
+#include "legi/experiment/control_loop.h"
 #include "legi/kinematics/leg_chain.h"
 #include "legi/media/trial_video.h"
 #include "legi/perception/obstacle_detector.h"
@@ -25,38 +26,12 @@ constexpr double kCorridorAhead = 0.6;    // metre ahead of the torso front (doc
 constexpr double kCorridorMargin = 0.02;  // metre beyond the torso half width (docs/outcomes.md)
 constexpr double kStepOverHeight = 0.05;  // metre: lower obstacles are stepped over
 
-struct TorsoPose {
-  double x, y, z, yaw, tilt_deg;
-};
-
-TorsoPose Torso(const sim::Simulation& sim) {
-  const mjData* d = sim.data();
-  const mjtNum* p = d->qpos + sim.robot().root_qpos;
-  const mjtNum* q = p + 3;
-  TorsoPose t;
-  t.x = p[0];
-  t.y = p[1];
-  t.z = p[2];
-  t.yaw = std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
-  // angle between the torso's z axis and the world's
-  double zz = 1 - 2 * (q[1] * q[1] + q[2] * q[2]);
-  t.tilt_deg = std::acos(std::clamp(zz, -1.0, 1.0)) * 180.0 / M_PI;
-  return t;
-}
-
 // world pose -> body frame of a torso pose
-std::array<double, 3> ToBody(const std::array<double, 3>& w, const TorsoPose& t) {
-  double c = std::cos(t.yaw), s = std::sin(t.yaw);
-  double dx = w[0] - t.x, dy = w[1] - t.y;
-  double yaw = std::remainder(w[2] - t.yaw, 2 * M_PI);
+std::array<double, 3> ToBody(const std::array<double, 3>& w, const sim::TorsoPose& t) {
+  double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
+  double dx = w[0] - t.position.x(), dy = w[1] - t.position.y();
+  double yaw = std::remainder(w[2] - t.yaw_rad, 2 * M_PI);
   return {c * dx + s * dy, -s * dx + c * dy, yaw};
-}
-
-// the torso box's half extents from the model
-std::array<double, 3> TorsoHalfSize(const mjModel* m) {
-  int g = mj_name2id(m, mjOBJ_GEOM, "torso");
-  if (g < 0) throw RunError("model has no geom 'torso'");
-  return {m->geom_size[3 * g], m->geom_size[3 * g + 1], m->geom_size[3 * g + 2]};
 }
 
 uint64_t TrialSeed(const scenario::Scenario& s, const TrialOptions& o) {
@@ -218,367 +193,484 @@ std::array<Eigen::Vector3d, 5> TrueKeyPoints(const scenario::Object& o,
   return perception::KeyPoints(box);
 }
 
+
+// --- observers of the loop ---------------------------------------------------------------
+
+// The camera and the perception pipeline, at the camera's rate while looking.
+class Perception : public LoopObserver {
+ public:
+  Perception(sensor::DepthCamera& camera, const scenario::PerceptionParams& params)
+      : camera_(camera), detector_(params) {}
+
+  bool looking = false;
+  std::optional<perception::Detection> latest;  // the newest frame's detection
+  int frames = 0;                               // frames processed
+  double wall_s = 0;                            // wall time spent rendering and detecting
+
+  void BeforeStep(sim::Simulation& sim) override {
+    if (!looking || !camera_.Due(sim.time())) return;
+    auto t0 = std::chrono::steady_clock::now();
+    std::optional<DepthImage> frame = camera_.MaybeCapture(sim);
+    // a frame no newer than the last one used is stale (a repeat or a late delivery)
+    if (frame && frame->stamp_s > last_stamp_) {
+      last_stamp_ = frame->stamp_s;
+      latest = detector_.Detect(*frame);
+      ++frames;
+    }
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+ private:
+  sensor::DepthCamera& camera_;
+  perception::ObstacleDetector detector_;
+  double last_stamp_ = -1;
+};
+
+// The video: frames at its own rate, what the controller knows drawn in.
+class Video : public LoopObserver {
+ public:
+  Video(const sim::Simulation& sim, const std::string& path) {
+    std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    video_ = std::make_unique<media::TrialVideo>(sim, path);
+  }
+
+  int attempt = 0;
+
+  // what perception reported and the plan, drawn where perception saw it (torso frame then)
+  void ShowPlan(const sim::Simulation& sim, const perception::Detection& det,
+                const control::ManipulationController& ctl, int key_point) {
+    overlay_.has_box = true;
+    overlay_.box_center_m = det.box.center_m;
+    overlay_.box_size_m = det.box.size_m;
+    overlay_.box_yaw_rad = det.box.yaw_rad;
+    overlay_.key_points_m.assign(det.key_points_m.begin(), det.key_points_m.end());
+    const sim::TorsoPose now = sim.Torso();
+    Eigen::Isometry3d w = Eigen::Isometry3d::Identity();
+    w.translation() = now.position;
+    w.linear() = Eigen::AngleAxisd(now.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    overlay_.world_from_body = w;
+    overlay_.selected_key_point = key_point;
+    overlay_.planned_path_m.clear();
+    const Eigen::Vector3d shift(ctl.shift().x(), ctl.shift().y(), 0);
+    for (const auto& plan : ctl.plans()) {
+      for (double t = 0; t <= plan.trajectory.duration(); t += 0.05) {
+        overlay_.planned_path_m.push_back(plan.trajectory.Sample(t).position + shift);
+      }
+    }
+  }
+  void OnCycle(sim::Simulation&, const Cycle& c) override {
+    overlay_.caption = std::string("attempt ") + std::to_string(attempt + 1) + ": " +
+                       control::PhaseName(c.out.phase) + (c.ctl.overload() ? " (overload)" : "");
+  }
+  void AfterStep(sim::Simulation& sim) override { video_->MaybeFrame(sim, overlay_); }
+  void Finish() { video_->Finish(); }
+
+ private:
+  std::unique_ptr<media::TrialVideo> video_;
+  media::Overlay overlay_;
+};
+
+// The scenario's servo fault: a joint shut down a set time into the first motion.
+class FaultSchedule : public LoopObserver {
+ public:
+  FaultSchedule(const scenario::ServoFaults& faults, TrialRecord& r) : faults_(faults), r_(r) {}
+
+  void OnCycle(sim::Simulation& sim, const Cycle& c) override {
+    if (!faults_.has_shutdown || !r_.injected_shutdown_joint.empty()) return;
+    if (c.out.phase == control::Phase::kMotion && motion_start_ < 0) motion_start_ = sim.time();
+    if (motion_start_ < 0 || sim.time() - motion_start_ < faults_.shutdown_after_motion_s) return;
+    const int leg = faults_.shutdown_leg == "manipulating" ? c.ctl.legs()[0]
+                                                            : LegIndex(faults_.shutdown_leg);
+    const int k = JointIndex(leg, faults_.shutdown_joint);
+    sim.servos().ForceShutdown(k);
+    r_.injected_shutdown_joint = JointName(k);
+    r_.injected_shutdown_time_s = sim.time();
+  }
+
+ private:
+  const scenario::ServoFaults& faults_;
+  TrialRecord& r_;
+  double motion_start_ = -1;  // simulation time the first motion began
+};
+
+// Tracking: the desired tip against the true tip, both in the current torso frame.
+class TipTracking : public LoopObserver {
+ public:
+  double sum_sq = 0;
+  int n = 0;
+  double max_m = 0;
+  // the first manipulating leg's, this cycle (NaN when it had no desired tip)
+  Eigen::Vector3d desired = Eigen::Vector3d::Constant(NAN), actual = desired;
+
+  void OnCycle(sim::Simulation& sim, const Cycle& c) override {
+    desired = actual = Eigen::Vector3d::Constant(NAN);
+    for (const auto& [leg, d] : c.out.desired_tips) {
+      const Eigen::Vector3d a = sim.TipInTorso(leg);
+      const double e = (d - a).norm();
+      sum_sq += e * e;
+      ++n;
+      max_m = std::max(max_m, e);
+      if (leg == c.ctl.legs()[0]) {
+        desired = d;
+        actual = a;
+      }
+    }
+  }
+};
+
+// timeseries.csv: one row per control cycle of every manipulation (docs/records.md); reads the
+// tracking of the same cycle, so it observes after it
+class TimeSeries : public LoopObserver {
+ public:
+  TimeSeries(const std::string& dir, const TipTracking& tracking) : tracking_(tracking) {
+    std::filesystem::create_directories(dir);
+    log_.open(dir + "/timeseries.csv");
+    log_ << "sim_time,attempt,phase,segment,leg,desired_x,desired_y,desired_z,actual_x,actual_y,"
+            "actual_z,ik_error_m";
+    for (const char* column : {",effort_", ",q_", ",goal_"}) {
+      for (int k = 0; k < kJoints; ++k) {
+        log_ << column << kLegNames[LegOf(k)] << "_" << kJointTypeNames[JointType(k)];
+      }
+    }
+    log_ << "\n";
+  }
+
+  int attempt = 0;
+
+  void OnCycle(sim::Simulation& sim, const Cycle& c) override {
+    log_ << sim.time() << "," << attempt << "," << control::PhaseName(c.out.phase) << ","
+         << c.out.segment << "," << kLegNames[c.ctl.legs()[0]];
+    for (int i = 0; i < 3; ++i) log_ << "," << tracking_.desired[i];
+    for (int i = 0; i < 3; ++i) log_ << "," << tracking_.actual[i];
+    log_ << "," << c.out.ik_error_m;
+    for (int k = 0; k < kJoints; ++k) log_ << "," << c.bus.efforts[k];
+    for (int k = 0; k < kJoints; ++k) log_ << "," << c.bus.positions[k];
+    for (int k = 0; k < kJoints; ++k) log_ << "," << c.out.goals[k];
+    log_ << "\n";
+  }
+
+ private:
+  const TipTracking& tracking_;
+  std::ofstream log_;
+};
+
+// --- the trial, in phases --------------------------------------------------------------------
+
+// checks the objects' placement, resets the simulation to its stance keyframe and returns the
+// stance joint angles
+JointArray AtStance(const scenario::Scenario& s, uint64_t seed, sim::Simulation& sim) {
+  sim::CheckPlacement(s, sim);
+  sim.Reset(seed);
+  JointArray q;
+  for (int k = 0; k < kJoints; ++k) q[k] = sim.stance()[k];
+  return q;
+}
+
+class TrialRun {
+ public:
+  TrialRun(const scenario::Scenario& s, const TrialOptions& o);
+  TrialRecord Run();
+
+ private:
+  void Settle();
+  void Look();
+  // one manipulation on what perception reported; false when there is to be no other
+  bool Attempt(int attempt);
+  void RecordFirstAttempt(const control::ManipulationController& ctl,
+                          const std::vector<int>& legs);
+  void RecordAttemptEnd(const control::ManipulationController& ctl, const std::vector<int>& legs,
+                        double t0);
+  void Observe();
+  void Finish();
+  // the outcome from the physics now: after the first attempt (final false) and at the end;
+  // poses gets every object's pose, body frame at start
+  std::string ScoreNow(bool final, std::vector<std::array<double, 3>>* poses);
+  // the nearest obstacle in corridor c (index into the world's objects, -1 when none)
+  int ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const;
+  bool PerceivedInPath(const perception::Detection& d) const;
+
+  const scenario::Scenario& s_;
+  const TrialOptions& o_;
+  std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
+  TrialRecord r_;
+  scenario::BehaviourSpec behaviour_;
+  scenario::ServoConfig servo_;
+  sim::WorldSpec world_;
+  sim::Simulation sim_;
+  kinematics::RobotKinematics kin_;
+  control::StanceController stance_;
+  sensor::DepthCamera camera_;
+  ControlLoop loop_;
+  Perception perception_;
+  TipTracking tracking_;
+  FaultSchedule faults_;
+  std::unique_ptr<Video> video_;
+  std::unique_ptr<TimeSeries> log_;
+
+  sim::TorsoPose start_;  // the settled torso: the body frame "at start"
+  Corridor reachable_;    // the corridor's part the front legs can work in
+  int nearest_ = -1;      // the nearest obstacle at start (world object), -1 when none
+  bool manipulated_ = false;
+  bool last_fault_abort_ = false;
+};
+
+TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
+    : s_(s),
+      o_(o),
+      behaviour_(TrialBehaviour(s, o)),
+      servo_(scenario::LoadServoConfig(o.files.servos)),
+      world_(TrialWorld(s, TrialSeed(s, o), o.files)),
+      sim_(world_, servo_),
+      kin_(kinematics::RobotKinematics::FromUrdf(
+          (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string())),
+      stance_(kin_, AtStance(s, TrialSeed(s, o), sim_)),
+      camera_(sim_, s.camera, Rng::Mix(TrialSeed(s, o), 2)),
+      loop_(sim_, servo_.bus_period_s),
+      perception_(camera_, s.perception),
+      faults_(s.faults.servos, r_) {
+  r_.scenario = s.name;
+  r_.file = s.file;
+  r_.trial = o.trial;
+  r_.seed = TrialSeed(s, o);
+  r_.expected_outcome = s.expect.outcome;
+  camera_.SetFaults(s.faults.camera);
+  sim_.servos().SetBusFaults(s.faults.servos.effort_noise_counts, s.faults.servos.dropout_fraction);
+  r_.faults_injected = s.faults.any();
+  r_.gl_renderer = camera_.gl_info().renderer;
+  loop_.Observe(&perception_);
+  if (!o.video.empty()) {
+    video_ = std::make_unique<Video>(sim_, o.video);
+    loop_.Observe(video_.get());
+  }
+  loop_.Observe(&faults_);
+  loop_.Observe(&tracking_);
+}
+
+int TrialRun::ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const {
+  int nearest = -1;
+  poses->clear();
+  for (size_t i = 0; i < world_.objects.size(); ++i) {
+    poses->push_back(ToBody(sim_.ObjectPose(static_cast<int>(i)), start_));
+    const auto& spec = world_.objects[i].spec;
+    if (spec.Height() >= kStepOverHeight && InCorridor(spec, poses->back(), c) &&
+        (nearest < 0 || poses->back()[0] < (*poses)[nearest][0])) {
+      nearest = static_cast<int>(i);
+    }
+  }
+  return nearest;
+}
+
+// does perception see an obstacle in the path? (the controller's own judgement, on its box)
+bool TrialRun::PerceivedInPath(const perception::Detection& d) const {
+  scenario::Object box;
+  box.shape = scenario::Shape::kBox;
+  box.size_m = {d.box.size_m.y(), d.box.size_m.x(), d.box.size_m.z()};
+  return InCorridor(box, {d.box.center_m.x(), d.box.center_m.y(), d.box.yaw_rad}, reachable_);
+}
+
+// settle from the stance keyframe, perceiving at the camera rate; the body frame "at start" is
+// the settled torso
+void TrialRun::Settle() {
+  perception_.looking = true;
+  loop_.Stand(o_.settle_s);
+  start_ = sim_.Torso();
+  const Eigen::Vector3d half = sim_.TorsoHalfExtents();
+  r_.corridor = {half.x(), half.x() + kCorridorAhead, half.y() + kCorridorMargin};
+  // an obstacle beyond the front legs' workspace is not one to manipulate (docs/outcomes.md
+  // no_obstacle)
+  reachable_ = r_.corridor;
+  reachable_.x_max_m = std::min(r_.corridor.x_max_m, s_.perception.workspace.x_max_m);
+  nearest_ = ObstaclesIn(reachable_, &r_.object_start_m);
+}
+
+// more frames once settled: the last one is acted on
+void TrialRun::Look() {
+  loop_.Stand(o_.perceive_s);
+  r_.perception_hz = perception_.wall_s > 0 ? perception_.frames / perception_.wall_s : 0;
+  const auto& latest = perception_.latest;
+  r_.detected = latest && latest->detected;
+  if (latest && !latest->detected) {
+    r_.perception_failure = latest->failed_stage + ": " + latest->failure;
+  }
+  if (latest && latest->ground_found) {
+    r_.ground_tilt_deg =
+        std::acos(std::clamp(latest->ground.normal_up.z(), -1.0, 1.0)) * 180 / M_PI;
+  }
+}
+
+bool TrialRun::Attempt(int attempt) {
+  if (attempt > 0) {  // a fresh look while the obstacle is still in the path
+    perception_.latest.reset();
+    loop_.Stand(o_.perceive_s);
+  }
+  const auto& latest = perception_.latest;
+  if (!latest || !latest->detected || !PerceivedInPath(*latest)) return false;
+  const perception::Detection& det = *latest;
+  legipulation::ObstacleView view;
+  view.key_points_m = det.key_points_m;
+  view.center_m = det.box.center_m;
+  view.ground_z_m = det.ground_found ? -det.ground.offset_m : 0.0;
+  // a leg with a servo that shut down (a fault) is not used again
+  PerLeg<bool> unusable{};
+  for (int k = 0; k < kJoints; ++k) {
+    unusable[LegOf(k)] = unusable[LegOf(k)] || sim_.servos().shutdown(k);
+  }
+  const std::vector<int> legs = legipulation::ChooseLegs(s_.leg, behaviour_, view, unusable);
+  if (legs.empty()) {
+    r_.note = "no leg left to manipulate with (a servo shut down)";
+    return false;
+  }
+  control::ManipulationParams mp;
+  mp.overload_threshold = s_.overload_threshold;
+  mp.not_supporting = unusable;
+  mp.servo = servo_;
+  control::ManipulationController ctl(stance_, behaviour_, legs, view, mp);
+  if (video_) {
+    video_->attempt = attempt;
+    video_->ShowPlan(sim_, det, ctl, behaviour_.key_point - 1);
+  }
+  if (attempt == 0) RecordFirstAttempt(ctl, legs);
+  if (!o_.log_dir.empty() && !log_) {
+    log_ = std::make_unique<TimeSeries>(o_.log_dir, tracking_);
+    loop_.Observe(log_.get());
+  }
+  if (log_) log_->attempt = attempt;
+
+  manipulated_ = true;
+  ++r_.attempts;
+  perception_.looking = false;
+  const double t0 = sim_.time();
+  loop_.Manipulate(ctl, o_.max_motion_s);
+  perception_.looking = true;
+  RecordAttemptEnd(ctl, legs, t0);
+  if (attempt == 0) {
+    std::vector<std::array<double, 3>> poses;
+    r_.first_attempt_outcome = ScoreNow(false, &poses);
+  }
+  // an overload is final: the obstacle is too heavy for this leg (the paper's behaviour); so
+  // is a servo that shut down (it stays off until reset: docs/robot.md). Lost status packets
+  // are not: the next attempt starts afresh.
+  if (ctl.overload()) return false;
+  return !(ctl.fault() && sim_.servos().shutdown(ctl.fault()->joint));
+}
+
+// the leg and the key point of the first attempt, and the true key point it stands for
+void TrialRun::RecordFirstAttempt(const control::ManipulationController& ctl,
+                                  const std::vector<int>& legs) {
+  r_.leg = legs.size() == 2 ? "both" : kLegNames[legs[0]];
+  const Eigen::Vector3d kp_body =
+      ctl.plans()[0].key_point_m + Eigen::Vector3d(ctl.shift().x(), ctl.shift().y(), 0);
+  r_.has_key_point = true;
+  r_.key_point_m = {kp_body.x(), kp_body.y(), kp_body.z()};
+  if (nearest_ < 0) return;
+  const double floor_z = -start_.position.z();  // the floor in the body frame at start
+  legipulation::ObstacleView truth;
+  truth.key_points_m =
+      TrueKeyPoints(world_.objects[nearest_].spec, r_.object_start_m[nearest_], floor_z);
+  // the true counterpart of the key point the controller used (mirrored for a right leg)
+  const Eigen::Vector3d t = legipulation::KeyPointFor(behaviour_, legs[0], truth);
+  r_.key_point_truth_m = {t.x(), t.y(), t.z()};
+  r_.key_point_error_m = (t - kp_body).norm();
+}
+
+void TrialRun::RecordAttemptEnd(const control::ManipulationController& ctl,
+                                const std::vector<int>& legs, double t0) {
+  r_.ik_max_error_m = std::max(r_.ik_max_error_m, ctl.max_ik_error_m());
+  if (ctl.overload()) {
+    r_.overload_triggered = true;
+    r_.overload_time_s = t0 + ctl.overload()->time_s;
+    r_.overload_joint = JointName(ctl.overload()->joint);
+    r_.overload_effort = ctl.overload()->effort;
+  }
+  if (ctl.fault()) {
+    const control::FaultEvent& f = *ctl.fault();
+    r_.fault_aborts.push_back({r_.attempts - 1, t0 + f.time_s, JointName(f.joint), f.reason});
+  }
+  // back at stance: every manipulating tip within 2 cm of its stance tip (a leg with a dead
+  // joint may not get back: leg_at_stance says so)
+  const JointArray q = sim_.JointPositions();
+  r_.leg_at_stance = true;
+  for (int leg : legs) {
+    const Eigen::Vector3d tip = kin_.leg(leg).TipPose(kinematics::LegSlice(q, leg)).translation();
+    if ((tip - stance_.stance_tips()[leg]).norm() > 0.02) r_.leg_at_stance = false;
+  }
+  last_fault_abort_ = ctl.fault().has_value();
+}
+
+std::string TrialRun::ScoreNow(bool final, std::vector<std::array<double, 3>>* poses) {
+  ScoreInput in;
+  in.any_shutdown = sim_.servos().any_overload_shutdown();
+  in.fault_abort = last_fault_abort_;
+  in.fell = loop_.max_tilt_deg() > kTiltFellDeg ||
+            sim_.Torso().position.z() < 0.5 * start_.position.z();
+  in.overload_abort = r_.overload_triggered && r_.leg_at_stance;
+  in.obstacle_at_start = nearest_ >= 0;
+  in.obstacle_at_end = ObstaclesIn(r_.corridor, poses) >= 0;
+  in.manipulated = !final || manipulated_;
+  in.detected = !final || r_.detected;
+  return Score(in);
+}
+
+// stand a while after the last manipulation, as the paper's robot does before it walks on
+void TrialRun::Observe() {
+  perception_.looking = false;
+  loop_.Stand(o_.observe_s);
+}
+
+// the final score and what the record says besides it
+void TrialRun::Finish() {
+  const sim::TorsoPose end = sim_.Torso();
+  r_.outcome = ScoreNow(true, &r_.object_final_m);
+  r_.success = r_.outcome == r_.expected_outcome;
+  if (r_.first_attempt_outcome.empty()) r_.first_attempt_outcome = r_.outcome;
+  r_.first_attempt_success = r_.first_attempt_outcome == r_.expected_outcome;
+  r_.max_tilt_deg = loop_.max_tilt_deg();
+  r_.robot_fell = r_.max_tilt_deg > kTiltFellDeg || end.position.z() < 0.5 * start_.position.z();
+  r_.torso_drift_m = std::hypot(end.position.x() - start_.position.x(),
+                                end.position.y() - start_.position.y());
+  r_.has_tip_error = tracking_.n > 0;
+  r_.tip_rms_error_m = tracking_.n ? std::sqrt(tracking_.sum_sq / tracking_.n) : 0;
+  r_.tip_max_error_m = tracking_.max_m;
+  r_.perception_frames = perception_.frames;
+  for (int k = 0; k < kJoints; ++k) {
+    r_.peak_abs_effort[JointName(k)] = sim_.servos().peak_abs_effort(k);
+    if (sim_.servos().overload_shutdown(k)) r_.shutdown_joints.push_back(JointName(k));
+  }
+  // the protective shutdown only: a servo the scenario shut down is a fault, not an overload
+  r_.shutdown = sim_.servos().any_overload_shutdown();
+  r_.frames_dropped = camera_.frames_dropped();
+  r_.frames_stale = camera_.frames_stale();
+  r_.status_dropouts = sim_.servos().dropouts();
+  if (r_.overload_triggered && !r_.leg_at_stance) {
+    r_.note = "overload, but the leg did not get back to stance";
+  }
+  if (!r_.fault_aborts.empty() && !r_.leg_at_stance) {
+    r_.note = "motion abandoned (" + r_.fault_aborts.back().joint + ": " +
+              r_.fault_aborts.back().reason + "); the leg did not get back to stance";
+  }
+  if (!r_.detected && nearest_ >= 0) r_.note = "perception: " + r_.perception_failure;
+  r_.warnings = sim_.Warnings();
+  r_.sim_time_s = sim_.time();
+}
+
+TrialRecord TrialRun::Run() {
+  Settle();
+  Look();
+  for (int attempt = 0; attempt < s_.attempts && Attempt(attempt); ++attempt) {
+  }
+  Observe();
+  Finish();
+  if (video_) video_->Finish();
+  r_.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  return r_;
+}
+
 }  // namespace
 
 TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
-  auto wall0 = std::chrono::steady_clock::now();
-  TrialRecord r;
-  r.scenario = s.name;
-  r.file = s.file;
-  r.trial = o.trial;
-  r.seed = TrialSeed(s, o);
-  r.expected_outcome = s.expect.outcome;
-
-  // the behaviour, as data
-  const scenario::BehaviourSpec behaviour = TrialBehaviour(s, o);
-
-  // world of this trial, seeded from (scenario seed, trial)
-  scenario::ServoConfig servo = scenario::LoadServoConfig(o.files.servos);
-  sim::WorldSpec world = TrialWorld(s, r.seed, o.files);
-  sim::Simulation sim(world, servo);
-  sim::CheckPlacement(s, sim);
-  sim.Reset(r.seed);
-
-  // the controller's side: URDF kinematics, camera, perception
-  auto kin = kinematics::RobotKinematics::FromUrdf(
-      (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string());
-  control::JointArray stance_q;
-  for (int k = 0; k < 30; ++k) stance_q[k] = sim.stance()[k];
-  control::StanceController stance(kin, stance_q);
-  sensor::DepthCamera camera(sim, s.camera, Rng::Mix(r.seed, 2));
-  camera.SetFaults(s.faults.camera);
-  sim.servos().SetBusFaults(s.faults.servos.effort_noise_counts, s.faults.servos.dropout_fraction);
-  r.faults_injected = s.faults.any();
-  r.gl_renderer = camera.gl_info().renderer;
-  perception::ObstacleDetector detector(s.perception);
-
-  const int bus_steps = std::max(1, static_cast<int>(std::lround(servo.bus_period_s /
-                                                                 sim.timestep())));
-  // the video, when asked for: frames only at its own rate, what the controller knows drawn in
-  std::unique_ptr<media::TrialVideo> video;
-  media::Overlay overlay;
-  if (!o.video.empty()) {
-    std::filesystem::path parent = std::filesystem::path(o.video).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    video = std::make_unique<media::TrialVideo>(sim, o.video);
-  }
-  double max_tilt = 0;
-  double perception_wall = 0;
-  std::optional<perception::Detection> latest;
-  double last_stamp = -1;
-  auto step = [&](bool perceive) {
-    if (perceive && camera.Due(sim.time())) {
-      auto t0 = std::chrono::steady_clock::now();
-      std::optional<DepthImage> frame = camera.MaybeCapture(sim);
-      // a frame no newer than the last one used is stale (a repeat or a late delivery)
-      if (frame && frame->stamp_s > last_stamp) {
-        last_stamp = frame->stamp_s;
-        latest = detector.Detect(*frame);
-        ++r.perception_frames;
-      }
-      perception_wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-    sim.Step();
-    if (video) video->MaybeFrame(sim, overlay);
-    if (sim.Diverged()) throw RunError("simulation diverged at t=" + std::to_string(sim.time()));
-    std::string w = sim.Warnings();
-    if (!w.empty()) throw RunError("MuJoCo warning at t=" + std::to_string(sim.time()) + ": " + w);
-    max_tilt = std::max(max_tilt, Torso(sim).tilt_deg);
-  };
-  auto stand = [&](double seconds, bool perceive) {
-    int steps = static_cast<int>(std::lround(seconds / sim.timestep()));
-    for (int i = 0; i < steps; ++i) {
-      if (i % bus_steps == 0) sim.BusCycle();
-      step(perceive);
-    }
-  };
-
-  // settle from the stance keyframe, perceiving at the camera rate; the body frame "at start"
-  // is the settled torso
-  stand(o.settle_s, true);
-  TorsoPose start = Torso(sim);
-  const auto half = TorsoHalfSize(sim.model());
-  r.corridor = {half[0], half[0] + kCorridorAhead, half[1] + kCorridorMargin};
-  // the part of the corridor the front legs can work in (an obstacle beyond it is not one to
-  // manipulate: docs/outcomes.md no_obstacle)
-  Corridor reachable = r.corridor;
-  reachable.x_max_m = std::min(r.corridor.x_max_m, s.perception.workspace.x_max_m);
-  auto obstacles_in = [&](const Corridor& c, std::vector<std::array<double, 3>>* poses) {
-    int nearest = -1;
-    poses->clear();
-    for (size_t i = 0; i < world.objects.size(); ++i) {
-      poses->push_back(ToBody(sim.ObjectPose(static_cast<int>(i)), start));
-      const auto& spec = world.objects[i].spec;
-      if (spec.Height() >= kStepOverHeight && InCorridor(spec, poses->back(), c) &&
-          (nearest < 0 || poses->back()[0] < (*poses)[nearest][0])) {
-        nearest = static_cast<int>(i);
-      }
-    }
-    return nearest;
-  };
-  const int nearest = obstacles_in(reachable, &r.object_start_m);
-  const bool obstacle_at_start = nearest >= 0;
-  stand(o.perceive_s, true);
-  r.perception_hz = perception_wall > 0 ? r.perception_frames / perception_wall : 0;
-  r.detected = latest && latest->detected;
-  if (latest && !latest->detected) r.perception_failure = latest->failed_stage + ": " + latest->failure;
-  if (latest && latest->ground_found) {
-    r.ground_tilt_deg = std::acos(std::clamp(latest->ground.normal_up.z(), -1.0, 1.0)) * 180 / M_PI;
-  }
-
-  // does perception see an obstacle in the path? (the controller's own judgement, on its box)
-  auto perceived_in_path = [&](const perception::Detection& d) {
-    scenario::Object box;
-    box.shape = scenario::Shape::kBox;
-    box.size_m = {d.box.size_m.y(), d.box.size_m.x(), d.box.size_m.z()};
-    return InCorridor(box, {d.box.center_m.x(), d.box.center_m.y(), d.box.yaw_rad}, reachable);
-  };
-
-  // legipulation on what perception reported (ground truth stays with the scorer), again with
-  // a fresh look while the obstacle is still in the path, up to the scenario's attempts
-  bool manipulated = false;
-  bool last_fault_abort = false;
-  const scenario::ServoFaults& inject = s.faults.servos;
-  double motion_start = -1;  // simulation time the first motion began (for the injected fault)
-  double tip_sq = 0;
-  int tip_n = 0;
-  std::ofstream log;
-  for (int attempt = 0; attempt < s.attempts; ++attempt) {
-    if (attempt > 0) {
-      latest.reset();
-      stand(o.perceive_s, true);
-    }
-    if (!latest || !latest->detected || !perceived_in_path(*latest)) break;
-    const perception::Detection& det = *latest;
-    // drawn where perception saw it, in the torso frame of that moment
-    overlay.has_box = true;
-    overlay.box_center_m = det.box.center_m;
-    overlay.box_size_m = det.box.size_m;
-    overlay.box_yaw_rad = det.box.yaw_rad;
-    overlay.key_points_m.assign(det.key_points_m.begin(), det.key_points_m.end());
-    {
-      TorsoPose now = Torso(sim);
-      Eigen::Isometry3d w = Eigen::Isometry3d::Identity();
-      w.translation() = Eigen::Vector3d(now.x, now.y, now.z);
-      w.linear() = Eigen::AngleAxisd(now.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      overlay.world_from_body = w;
-    }
-    legipulation::ObstacleView view;
-    view.key_points_m = det.key_points_m;
-    view.center_m = det.box.center_m;
-    view.ground_z_m = det.ground_found ? -det.ground.offset_m : 0.0;
-    // a leg with a servo that shut down (a fault) is not used again
-    std::array<bool, 6> unusable{};
-    for (int k = 0; k < 30; ++k) unusable[k / 5] = unusable[k / 5] || sim.servos().shutdown(k);
-    std::vector<int> legs = legipulation::ChooseLegs(s.leg, behaviour, view, unusable);
-    if (legs.empty()) {
-      r.note = "no leg left to manipulate with (a servo shut down)";
-      break;
-    }
-    control::ManipulationParams mp;
-    mp.overload_threshold = s.overload_threshold;
-    mp.not_supporting = unusable;
-    mp.servo = servo;
-    control::ManipulationController ctl(stance, behaviour, legs, view, mp);
-    overlay.selected_key_point = behaviour.key_point - 1;
-    overlay.planned_path_m.clear();
-    for (const auto& plan : ctl.plans()) {
-      const Eigen::Vector3d s3(ctl.shift().x(), ctl.shift().y(), 0);
-      for (double t = 0; t <= plan.trajectory.duration(); t += 0.05) {
-        overlay.planned_path_m.push_back(plan.trajectory.Sample(t).position + s3);
-      }
-    }
-    if (attempt == 0) {
-      r.leg = legs.size() == 2 ? "both" : kinematics::LegNames()[legs[0]];
-      const auto& kp = ctl.plans()[0].key_point_m;
-      r.has_key_point = true;
-      Eigen::Vector3d kp_body = kp + Eigen::Vector3d(ctl.shift().x(), ctl.shift().y(), 0);
-      r.key_point_m = {kp_body.x(), kp_body.y(), kp_body.z()};
-      if (nearest >= 0) {
-        double gz = -start.z;  // the floor in the body frame at start
-        auto truth = TrueKeyPoints(world.objects[nearest].spec, r.object_start_m[nearest], gz);
-        // the true counterpart of the key point the controller used (mirrored for a right leg)
-        legipulation::ObstacleView tv;
-        tv.key_points_m = truth;
-        Eigen::Vector3d t = legipulation::KeyPointFor(behaviour, legs[0], tv);
-        r.key_point_truth_m = {t.x(), t.y(), t.z()};
-        r.key_point_error_m = (t - kp_body).norm();
-      }
-    }
-
-    // the time series of the manipulation (PlotJuggler and pandas read it as is)
-    if (!o.log_dir.empty() && !log.is_open()) {
-      std::filesystem::create_directories(o.log_dir);
-      log.open(o.log_dir + "/timeseries.csv");
-      log << "sim_time,attempt,phase,segment,leg,desired_x,desired_y,desired_z,actual_x,actual_y,actual_z,"
-             "ik_error_m";
-      for (const char* column : {",effort_", ",q_", ",goal_"}) {
-        for (int k = 0; k < 30; ++k) {
-          log << column << kinematics::LegNames()[k / 5] << "_" << kinematics::JointNames()[k % 5];
-        }
-      }
-      log << "\n";
-    }
-
-    // the 100 Hz loop, the servos in between
-    manipulated = true;
-    ++r.attempts;
-    const double t0 = sim.time();
-    int steps = 0;
-    const int max_steps = static_cast<int>(o.max_motion_s / sim.timestep());
-    while (!ctl.done()) {
-      if (steps++ > max_steps) throw RunError("manipulation did not finish in " +
-                                              std::to_string(o.max_motion_s) + " s");
-      if ((steps - 1) % bus_steps == 0) {
-        sim.BusCycle();
-        control::BusReadings bus;
-        bus.positions = sim.PositionReadings();
-        bus.efforts = sim.EffortReadings();
-        for (int k = 0; k < 30; ++k) {
-          bus.fresh[k] = sim.servos().fresh(k);
-          bus.hardware_error[k] = sim.servos().hardware_error(k);
-        }
-        const control::JointArray& pos = bus.positions;
-        const control::JointArray& eff = bus.efforts;
-        control::ControlOutput out = ctl.Tick(sim.time() - t0, bus);
-        // the injected servo fault, a set time into the first manipulation's motion
-        if (inject.has_shutdown && r.injected_shutdown_joint.empty()) {
-          if (out.phase == control::Phase::kMotion && motion_start < 0) motion_start = sim.time();
-          if (motion_start >= 0 && sim.time() - motion_start >= inject.shutdown_after_motion_s) {
-            const int leg = inject.shutdown_leg == "manipulating"
-                                ? legs[0]
-                                : static_cast<int>(std::find(kinematics::LegNames().begin(),
-                                                             kinematics::LegNames().end(),
-                                                             inject.shutdown_leg) -
-                                                   kinematics::LegNames().begin());
-            const int k = leg * 5 + inject.shutdown_joint;
-            sim.servos().ForceShutdown(k);
-            r.injected_shutdown_joint = kinematics::JointName(k);
-            r.injected_shutdown_time_s = sim.time();
-          }
-        }
-        overlay.caption = std::string("attempt ") + std::to_string(attempt + 1) + ": " +
-                          control::PhaseName(out.phase) + (ctl.overload() ? " (overload)" : "");
-        for (int k = 0; k < 30; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
-        // tracking: desired tip against the true tip, both in the current torso frame
-        const mjtNum* tp = sim.data()->qpos + sim.robot().root_qpos;
-        Eigen::Quaterniond tq(tp[3], tp[4], tp[5], tp[6]);
-        Eigen::Vector3d torso(tp[0], tp[1], tp[2]);
-        Eigen::Vector3d desired0 = Eigen::Vector3d::Constant(NAN), actual0 = desired0;
-        for (const auto& [leg, desired] : out.desired_tips) {
-          Eigen::Vector3d site(sim.data()->site_xpos + 3 * sim.robot().tip_site[leg]);
-          Eigen::Vector3d actual = tq.conjugate() * (site - torso);
-          double e = (desired - actual).norm();
-          tip_sq += e * e;
-          ++tip_n;
-          r.tip_max_error_m = std::max(r.tip_max_error_m, e);
-          if (leg == legs[0]) {
-            desired0 = desired;
-            actual0 = actual;
-          }
-        }
-        if (log.is_open()) {
-          log << sim.time() << "," << attempt << "," << control::PhaseName(out.phase) << ","
-              << out.segment << "," << kinematics::LegNames()[legs[0]];
-          for (int i = 0; i < 3; ++i) log << "," << desired0[i];
-          for (int i = 0; i < 3; ++i) log << "," << actual0[i];
-          log << "," << out.ik_error_m;
-          for (int k = 0; k < 30; ++k) log << "," << eff[k];
-          for (int k = 0; k < 30; ++k) log << "," << pos[k];
-          for (int k = 0; k < 30; ++k) log << "," << out.goals[k];
-          log << "\n";
-        }
-      }
-      step(false);
-    }
-    r.ik_max_error_m = std::max(r.ik_max_error_m, ctl.max_ik_error_m());
-    if (ctl.overload()) {
-      r.overload_triggered = true;
-      r.overload_time_s = t0 + ctl.overload()->time_s;
-      int k = ctl.overload()->joint;
-      r.overload_joint = kinematics::JointName(k);
-      r.overload_effort = ctl.overload()->effort;
-    }
-    if (ctl.fault()) {
-      const control::FaultEvent& f = *ctl.fault();
-      r.fault_aborts.push_back({attempt, t0 + f.time_s, kinematics::JointName(f.joint), f.reason});
-    }
-    // back at stance: every manipulating tip within 2 cm of its stance tip
-    auto q = sim.JointPositions();
-    r.leg_at_stance = true;
-    for (int leg : legs) {
-      kinematics::LegVector lq;
-      for (int j = 0; j < 5; ++j) lq[j] = q[leg * 5 + j];
-      double d = (kin.leg(leg).TipPose(lq).translation() - stance.stance_tips()[leg]).norm();
-      if (d > 0.02) r.leg_at_stance = false;
-    }
-    // (a leg with a dead joint may not get back: leg_at_stance says so)
-    last_fault_abort = ctl.fault().has_value();
-    // the first attempt's outcome, scored as the final one would be
-    if (attempt == 0) {
-      std::vector<std::array<double, 3>> poses;
-      ScoreInput in;
-      in.any_shutdown = sim.servos().any_overload_shutdown();
-      in.fault_abort = last_fault_abort;
-      in.fell = max_tilt > kTiltFellDeg || Torso(sim).z < 0.5 * start.z;  // as the final score
-      in.overload_abort = r.overload_triggered && r.leg_at_stance;
-      in.obstacle_at_start = obstacle_at_start;
-      in.obstacle_at_end = obstacles_in(r.corridor, &poses) >= 0;
-      in.manipulated = true;
-      in.detected = true;
-      r.first_attempt_outcome = Score(in);
-    }
-    // an overload is final: the obstacle is too heavy for this leg (the paper's behaviour); so
-    // is a servo that shut down (it stays off until reset: docs/robot.md). Lost status packets are
-    // not: the next attempt starts afresh.
-    if (ctl.overload()) break;
-    if (ctl.fault() && sim.servos().shutdown(ctl.fault()->joint)) break;
-  }
-  r.has_tip_error = tip_n > 0;
-  r.tip_rms_error_m = tip_n ? std::sqrt(tip_sq / tip_n) : 0;
-
-  // stand, then score from the physics
-  stand(o.observe_s, false);
-  TorsoPose end = Torso(sim);
-  const bool obstacle_at_end = obstacles_in(r.corridor, &r.object_final_m) >= 0;
-  r.max_tilt_deg = max_tilt;
-  r.robot_fell = max_tilt > kTiltFellDeg || end.z < 0.5 * start.z;
-  r.torso_drift_m = std::hypot(end.x - start.x, end.y - start.y);
-  for (int k = 0; k < 30; ++k) {
-    std::string name = kinematics::JointName(k);
-    r.peak_abs_effort[name] = sim.servos().peak_abs_effort(k);
-    if (sim.servos().overload_shutdown(k)) r.shutdown_joints.push_back(name);
-  }
-  // the protective shutdown only: a servo the scenario shut down is a fault, not an overload
-  r.shutdown = sim.servos().any_overload_shutdown();
-  r.frames_dropped = camera.frames_dropped();
-  r.frames_stale = camera.frames_stale();
-  r.status_dropouts = sim.servos().dropouts();
-  ScoreInput in;
-  in.any_shutdown = r.shutdown;
-  in.fault_abort = last_fault_abort;
-  in.fell = r.robot_fell;
-  in.overload_abort = r.overload_triggered && r.leg_at_stance;
-  in.obstacle_at_start = obstacle_at_start;
-  in.obstacle_at_end = obstacle_at_end;
-  in.manipulated = manipulated;
-  in.detected = r.detected;
-  r.outcome = Score(in);
-  r.success = r.outcome == r.expected_outcome;
-  if (r.first_attempt_outcome.empty()) r.first_attempt_outcome = r.outcome;
-  r.first_attempt_success = r.first_attempt_outcome == r.expected_outcome;
-  if (r.overload_triggered && !r.leg_at_stance) r.note = "overload, but the leg did not get back to stance";
-  if (!r.fault_aborts.empty() && !r.leg_at_stance) {
-    r.note = "motion abandoned (" + r.fault_aborts.back().joint + ": " +
-             r.fault_aborts.back().reason + "); the leg did not get back to stance";
-  }
-  if (!r.detected && obstacle_at_start) r.note = "perception: " + r.perception_failure;
-  if (video) video->Finish();
-  r.warnings = sim.Warnings();
-  r.sim_time_s = sim.time();
-  r.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return r;
+  return TrialRun(s, o).Run();
 }
 
 }  // namespace legi::experiment

@@ -15,21 +15,6 @@
 
 namespace legi::kinematics {
 
-const std::array<const char*, 6>& LegNames() {
-  static const std::array<const char*, 6> kNames = {"AR", "BR", "CR", "CL", "BL", "AL"};
-  return kNames;
-}
-
-const std::array<const char*, kLegJoints>& JointNames() {
-  static const std::array<const char*, kLegJoints> kNames = {"coxa", "coxat", "femur", "tibia",
-                                                             "tarsus"};
-  return kNames;
-}
-
-std::string JointName(int k) {
-  return std::string(LegNames()[k / kLegJoints]) + "_" + JointNames()[k % kLegJoints] + "_joint";
-}
-
 LegChain::LegChain(std::string leg, Eigen::Isometry3d mount, std::vector<ChainJoint> joints,
                    Eigen::Isometry3d tip_offset)
     : leg_(std::move(leg)), mount_(mount), joints_(std::move(joints)), tip_offset_(tip_offset) {}
@@ -37,7 +22,7 @@ LegChain::LegChain(std::string leg, Eigen::Isometry3d mount, std::vector<ChainJo
 LegFrames LegChain::Frames(const LegVector& q) const {
   LegFrames f;
   Eigen::Isometry3d t = mount_;
-  for (int i = 0; i < kLegJoints; ++i) {
+  for (int i = 0; i < kJointsPerLeg; ++i) {
     t = t * joints_[i].origin * Eigen::AngleAxisd(q[i], joints_[i].axis);
     f.joint[i] = t;
   }
@@ -45,14 +30,14 @@ LegFrames LegChain::Frames(const LegVector& q) const {
   return f;
 }
 
-Eigen::Matrix<double, 6, kLegJoints> LegChain::Jacobian(const LegVector& q) const {
+Eigen::Matrix<double, 6, kJointsPerLeg> LegChain::Jacobian(const LegVector& q) const {
   return Jacobian(Frames(q));
 }
 
-Eigen::Matrix<double, 6, kLegJoints> LegChain::Jacobian(const LegFrames& f) const {
-  Eigen::Matrix<double, 6, kLegJoints> jac;
+Eigen::Matrix<double, 6, kJointsPerLeg> LegChain::Jacobian(const LegFrames& f) const {
+  Eigen::Matrix<double, 6, kJointsPerLeg> jac;
   Eigen::Vector3d tip = f.tip.translation();
-  for (int i = 0; i < kLegJoints; ++i) {
+  for (int i = 0; i < kJointsPerLeg; ++i) {
     Eigen::Vector3d z = f.joint[i].linear() * joints_[i].axis;
     jac.block<3, 1>(0, i) = z.cross(tip - f.joint[i].translation());
     jac.block<3, 1>(3, i) = z;
@@ -62,13 +47,13 @@ Eigen::Matrix<double, 6, kLegJoints> LegChain::Jacobian(const LegFrames& f) cons
 
 LegVector LegChain::Lower() const {
   LegVector v;
-  for (int i = 0; i < kLegJoints; ++i) v[i] = joints_[i].lower;
+  for (int i = 0; i < kJointsPerLeg; ++i) v[i] = joints_[i].lower;
   return v;
 }
 
 LegVector LegChain::Upper() const {
   LegVector v;
-  for (int i = 0; i < kLegJoints; ++i) v[i] = joints_[i].upper;
+  for (int i = 0; i < kJointsPerLeg; ++i) v[i] = joints_[i].upper;
   return v;
 }
 
@@ -117,10 +102,10 @@ bool Done(const TaskState& s, const Eigen::Vector3d* dir, const IkOptions& o) {
 template <int kRows>
 Attempt Descend(const LegChain& chain, const Eigen::Vector3d& target, const Eigen::Vector3d* dir,
                 const LegVector& seed, const IkOptions& o) {
-  using TaskJac = Eigen::Matrix<double, kRows, kLegJoints>;
+  using TaskJac = Eigen::Matrix<double, kRows, kJointsPerLeg>;
   using TaskVec = Eigen::Matrix<double, kRows, 1>;
   using TaskMat = Eigen::Matrix<double, kRows, kRows>;
-  using JointMat = Eigen::Matrix<double, kLegJoints, kLegJoints>;
+  using JointMat = Eigen::Matrix<double, kJointsPerLeg, kJointsPerLeg>;
   const LegVector lo = chain.Lower(), hi = chain.Upper();
   LegVector q = chain.Clamp(seed);
   TaskState s = Evaluate(chain, target, dir, q, o);
@@ -130,7 +115,7 @@ Attempt Descend(const LegChain& chain, const Eigen::Vector3d& target, const Eige
   for (; it < o.max_iterations && !Done(s, dir, o); ++it) {
     // stacked task Jacobian: position rows, then the direction rows (rotation about the
     // tarsus axis itself does not change its direction, so it is projected out)
-    Eigen::Matrix<double, 6, kLegJoints> j6 = chain.Jacobian(q);
+    Eigen::Matrix<double, 6, kJointsPerLeg> j6 = chain.Jacobian(q);
     TaskJac j;
     TaskVec e;
     j.template topRows<3>() = j6.topRows<3>();
@@ -149,7 +134,7 @@ Attempt Descend(const LegChain& chain, const Eigen::Vector3d& target, const Eige
 
     // joint-limit avoidance in the null space: push away from limits within the margin
     LegVector grad = LegVector::Zero();
-    for (int i = 0; i < kLegJoints; ++i) {
+    for (int i = 0; i < kJointsPerLeg; ++i) {
       double to_lo = q[i] - lo[i], to_hi = hi[i] - q[i];
       if (to_lo < o.limit_margin_rad) grad[i] = (o.limit_margin_rad - to_lo);
       if (to_hi < o.limit_margin_rad) grad[i] = -(o.limit_margin_rad - to_hi);
@@ -218,10 +203,10 @@ namespace internal {
 bool AnalyticIkSeed(const LegChain& chain, const Eigen::Vector3d& target_position,
                     const Eigen::Vector3d* target_direction, LegVector* q_out) {
   const std::vector<ChainJoint>& jt = chain.joints();
-  if (jt.size() != kLegJoints) return false;
+  if (jt.size() != kJointsPerLeg) return false;
   // femur, tibia and tarsus turn about one axis, their origins only translate
   const Eigen::Vector3d a = jt[2].axis;
-  for (int i = 3; i < kLegJoints; ++i) {
+  for (int i = 3; i < kJointsPerLeg; ++i) {
     if (!jt[i].axis.isApprox(a, 1e-9) || !jt[i].origin.linear().isIdentity(1e-9)) return false;
   }
   const LegFrames zero = chain.Frames(LegVector::Zero());
@@ -283,7 +268,7 @@ int AnalyticIkSolutions(const LegChain& chain, const Eigen::Vector3d& target_pos
                         const Eigen::Vector3d& preferred_direction,
                         std::array<LegVector, 8>* out, const Eigen::Vector3d* plane_normal) {
   const std::vector<ChainJoint>& jt = chain.joints();
-  if (jt.size() != kLegJoints) return 0;
+  if (jt.size() != kJointsPerLeg) return 0;
   // the shape: coxa axis a0, coxat axis b1 (both in the coxa joint's frame), the pitch axis
   // ac (in the coxat joint's frame) and a (in the pitch joints' own frames)
   const Eigen::Vector3d a0 = jt[0].axis, a1 = jt[1].axis, a = jt[2].axis;
@@ -296,7 +281,7 @@ int AnalyticIkSolutions(const LegChain& chain, const Eigen::Vector3d& target_pos
                std::abs(ac.dot(jt[2].origin.translation())) < eps &&
                std::abs(a.dot(tip_off.translation())) < eps &&
                std::abs(a.dot(tip_off.linear().col(0))) < eps;
-  for (int i = 3; i < kLegJoints; ++i) {
+  for (int i = 3; i < kJointsPerLeg; ++i) {
     shape = shape && jt[i].axis.isApprox(a, eps) && jt[i].origin.linear().isIdentity(eps) &&
             std::abs(a.dot(jt[i].origin.translation())) < eps;
   }
@@ -556,8 +541,8 @@ RobotKinematics RobotKinematics::FromUrdf(const std::string& path) {
   for (const auto& kv : model->links_) {
     if (kv.second->inertial) rk.total_mass_kg_ += kv.second->inertial->mass;
   }
-  for (int li = 0; li < 6; ++li) {
-    std::string leg = LegNames()[li];
+  for (int li = 0; li < kLegs; ++li) {
+    std::string leg = kLegNames[li];
     std::string tip = leg + "_tip";
     urdf::LinkConstSharedPtr link = model->getLink(tip);
     if (!link) throw InputError(path, "link " + tip, "missing");
@@ -597,12 +582,12 @@ RobotKinematics RobotKinematics::FromUrdf(const std::string& path) {
       joints.push_back(cj);
       pending = Eigen::Isometry3d::Identity();
     }
-    if (joints.size() != kLegJoints) {
+    if (joints.size() != kJointsPerLeg) {
       throw InputError(path, "leg " + leg,
                        "expected 5 revolute joints, found " + std::to_string(joints.size()));
     }
-    for (int k = 0; k < kLegJoints; ++k) {
-      std::string want = JointName(li * kLegJoints + k);
+    for (int k = 0; k < kJointsPerLeg; ++k) {
+      std::string want = JointName(li * kJointsPerLeg + k);
       if (joints[k].name != want) {
         throw InputError(path, "joint " + joints[k].name, "expected " + want + " at this place");
       }
@@ -612,11 +597,5 @@ RobotKinematics RobotKinematics::FromUrdf(const std::string& path) {
   return rk;
 }
 
-int RobotKinematics::LegIndex(const std::string& name) const {
-  for (int i = 0; i < 6; ++i) {
-    if (name == LegNames()[i]) return i;
-  }
-  return -1;
-}
 
 }  // namespace legi::kinematics

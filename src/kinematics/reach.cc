@@ -45,7 +45,7 @@ const std::vector<LegVector>& GridFractions() {
 // instead of stalling on them
 LegVector Closest(const LegChain& chain, const Eigen::Vector3d& target, LegVector q,
                   double* distance_m) {
-  using Mat35 = Eigen::Matrix<double, 3, kLegJoints>;
+  using Mat35 = Eigen::Matrix<double, 3, kJointsPerLeg>;
   const LegVector lo = chain.Lower(), hi = chain.Upper();
   const int kIterations = 200;
   const double kMaxStep = 0.3;                      // radian, per iteration and joint
@@ -59,7 +59,7 @@ LegVector Closest(const LegChain& chain, const Eigen::Vector3d& target, LegVecto
     // the descent direction, with the joints held at their limits taken out
     Mat35 j = chain.Jacobian(frames).topRows<3>();
     LegVector g = j.transpose() * e;
-    for (int i = 0; i < kLegJoints; ++i) {
+    for (int i = 0; i < kJointsPerLeg; ++i) {
       if ((q[i] <= lo[i] && g[i] < 0) || (q[i] >= hi[i] && g[i] > 0)) j.col(i).setZero();
     }
     Eigen::Matrix3d jjt = j * j.transpose();

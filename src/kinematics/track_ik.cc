@@ -8,11 +8,11 @@
 namespace legi::kinematics {
 namespace {
 
-using Mat35 = Eigen::Matrix<double, 3, kLegJoints>;
-using Mat55 = Eigen::Matrix<double, kLegJoints, kLegJoints>;
+using Mat35 = Eigen::Matrix<double, 3, kJointsPerLeg>;
+using Mat55 = Eigen::Matrix<double, kJointsPerLeg, kJointsPerLeg>;
 
 // damped pseudo-inverse of a 3 x 5 matrix
-Eigen::Matrix<double, kLegJoints, 3> DampedPinv(const Mat35& j, double damping) {
+Eigen::Matrix<double, kJointsPerLeg, 3> DampedPinv(const Mat35& j, double damping) {
   Eigen::Matrix3d jjt = j * j.transpose();
   jjt.diagonal().array() += damping * damping;
   return j.transpose() * jjt.ldlt().solve(Eigen::Matrix3d::Identity());
@@ -41,7 +41,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
   LegVector q = chain.Clamp(previous);
   auto clamp = [&](const LegVector& from, const LegVector& to) {
     LegVector out = to;
-    for (int i = 0; i < kLegJoints; ++i) {
+    for (int i = 0; i < kJointsPerLeg; ++i) {
       out[i] = std::clamp(to[i], std::min(lo[i], from[i]), std::max(hi[i], from[i]));
     }
     return chain.Clamp(out);
@@ -62,17 +62,17 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
     // a joint held at its (margin) limit that the step would push further is taken out of
     // every task and the step solved again: clamping alone makes the solution chatter at the
     // edge of the workspace
-    Eigen::Matrix<double, 6, kLegJoints> j6 = chain.Jacobian(f);
-    Eigen::Matrix<bool, kLegJoints, 1> locked = Eigen::Matrix<bool, kLegJoints, 1>::Constant(false);
+    Eigen::Matrix<double, 6, kJointsPerLeg> j6 = chain.Jacobian(f);
+    Eigen::Matrix<bool, kJointsPerLeg, 1> locked = Eigen::Matrix<bool, kJointsPerLeg, 1>::Constant(false);
     LegVector dq_position = LegVector::Zero(), dq_lower = LegVector::Zero();
-    for (int pass = 0; pass < kLegJoints; ++pass) {
-      Eigen::Matrix<double, 6, kLegJoints> j = j6;
-      for (int i = 0; i < kLegJoints; ++i) {
+    for (int pass = 0; pass < kJointsPerLeg; ++pass) {
+      Eigen::Matrix<double, 6, kJointsPerLeg> j = j6;
+      for (int i = 0; i < kJointsPerLeg; ++i) {
         if (locked[i]) j.col(i).setZero();
       }
       // primary task: position
       Mat35 jp = j.topRows<3>();
-      Eigen::Matrix<double, kLegJoints, 3> jp_pinv = DampedPinv(jp, damping);
+      Eigen::Matrix<double, kJointsPerLeg, 3> jp_pinv = DampedPinv(jp, damping);
       dq_position = jp_pinv * ep;
       Mat55 null = Mat55::Identity() - jp_pinv * jp;
       dq_lower.setZero();
@@ -84,7 +84,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
         Mat35 jd = proj * j.bottomRows<3>();
         Eigen::Vector3d ed = axis.cross(dir);
         Mat35 jdn = jd * null;
-        Eigen::Matrix<double, kLegJoints, 3> jdn_pinv = DampedPinv(jdn, 5 * damping);
+        Eigen::Matrix<double, kJointsPerLeg, 3> jdn_pinv = DampedPinv(jdn, 5 * damping);
         dq_lower = jdn_pinv * (ed - jd * dq_position);
         // what the direction task leaves free (it is damped: where it is ill conditioned, that
         // is most of the position task's null space)
@@ -94,7 +94,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
       // whole (not per joint, which would turn it off the way to the reference) to its bound
       if (posture) {
         LegVector pull = posture->gain * (posture->q - q);
-        for (int i = 0; i < kLegJoints; ++i) {
+        for (int i = 0; i < kJointsPerLeg; ++i) {
           if (locked[i]) pull[i] = 0;
         }
         const double largest = pull.cwiseAbs().maxCoeff();
@@ -103,7 +103,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
       }
       bool changed = false;
       LegVector dq = dq_position + dq_lower;
-      for (int i = 0; i < kLegJoints; ++i) {
+      for (int i = 0; i < kJointsPerLeg; ++i) {
         bool at_lo = q[i] <= lo[i] + 1e-9 && dq[i] < 0;
         bool at_hi = q[i] >= hi[i] - 1e-9 && dq[i] > 0;
         if (!locked[i] && (at_lo || at_hi)) {
@@ -113,7 +113,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
       }
       if (!changed) break;
     }
-    for (int i = 0; i < kLegJoints; ++i) {
+    for (int i = 0; i < kJointsPerLeg; ++i) {
       if (locked[i]) dq_position[i] = dq_lower[i] = 0;
     }
     // the position task first: the lower tasks' step is halved until the tip ends within the

@@ -14,7 +14,7 @@ Eigen::Quaterniond TipDown() {
 }
 
 std::vector<int> ChooseLegs(const std::string& option, const scenario::BehaviourSpec& b,
-                            const ObstacleView& o, const std::array<bool, 6>& unusable) {
+                            const ObstacleView& o, const PerLeg<bool>& unusable) {
   std::vector<int> legs;
   if (b.both_legs || option == "both") {
     legs = {kLegAR, kLegAL};
@@ -124,11 +124,11 @@ trajectory::Trajectory ReturnToStance(const Eigen::Vector3d& from, const Eigen::
 }
 
 std::optional<OverloadEvent> OverloadMonitor::Check(double time_s,
-                                                    const std::array<double, 30>& readings,
+                                                    const JointArray& readings,
                                                     const std::vector<int>& legs) const {
   for (int leg : legs) {
-    for (int j = 0; j < 5; ++j) {
-      int k = leg * 5 + j;
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      int k = JointIndex(leg, j);
       if (std::abs(readings[k]) >= threshold_[j]) {
         return OverloadEvent{time_s, k, readings[k], threshold_[j]};
       }
@@ -137,11 +137,11 @@ std::optional<OverloadEvent> OverloadMonitor::Check(double time_s,
   return std::nullopt;
 }
 
-double OverloadMonitor::LoadRatio(const std::array<double, 30>& readings,
+double OverloadMonitor::LoadRatio(const JointArray& readings,
                                   const std::vector<int>& legs) const {
   double ratio = 0;
   for (int leg : legs) {
-    for (int j = 0; j < 5; ++j) ratio = std::max(ratio, std::abs(readings[leg * 5 + j]) / threshold_[j]);
+    for (int j = 0; j < kJointsPerLeg; ++j) ratio = std::max(ratio, std::abs(readings[JointIndex(leg, j)]) / threshold_[j]);
   }
   return ratio;
 }

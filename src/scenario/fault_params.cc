@@ -3,13 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include "legi/common/error.h"
+#include "legi/common/robot_layout.h"
 #include "yaml_reader.h"
 
 namespace legi::scenario {
 namespace {
-
-constexpr std::array<const char*, 6> kLegs = {"AR", "BR", "CR", "CL", "BL", "AL"};
-constexpr std::array<const char*, 5> kJoints = {"coxa", "coxat", "femur", "tibia", "tarsus"};
 
 double Fraction(const MapReader& r, const std::string& key, double v) {
   NonNegative(r, key, v);
@@ -58,12 +56,8 @@ ServoFaults ReadServos(const YAML::Node& node, const std::string& file, const st
     const size_t cut = joint.rfind('_');
     const std::string leg = cut == std::string::npos ? "" : joint.substr(0, cut);
     const std::string name = cut == std::string::npos ? joint : joint.substr(cut + 1);
-    bool leg_ok = leg == "manipulating";
-    for (const char* l : kLegs) leg_ok = leg_ok || leg == l;
-    int j = -1;
-    for (int i = 0; i < 5; ++i) {
-      if (name == kJoints[i]) j = i;
-    }
+    const bool leg_ok = leg == "manipulating" || LegIndex(leg) >= 0;
+    const int j = JointTypeIndex(name);
     if (!leg_ok || j < 0) {
       sr.Fail(sr.Key("joint"), "'" + joint + "' is not <leg>_<joint> with leg AR | BR | CR | CL | "
               "BL | AL | manipulating and joint coxa | coxat | femur | tibia | tarsus");
@@ -83,7 +77,7 @@ SlipperyPatch ReadPatch(const YAML::Node& node, const std::string& file, const s
   MapReader r(node, file, path);
   SlipperyPatch p;
   p.enabled = true;
-  p.leg = OneOf(r, r.Key("leg"), r.Get<std::string>("leg", "a leg name"), kLegs);
+  p.leg = OneOf(r, r.Key("leg"), r.Get<std::string>("leg", "a leg name"), kLegNames);
   p.friction = Positive(r, r.Key("friction"), r.Get<double>("friction", "a number", p.friction));
   p.size_m = Positive(r, r.Key("size_mm"), r.Get<double>("size_mm", "a number", p.size_m / kMm)) * kMm;
   if (p.size_m > 1.0) r.Fail(r.Key("size_mm"), "must be at most 1000 (a patch under one foot)");

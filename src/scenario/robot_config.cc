@@ -1,5 +1,6 @@
 #include "legi/scenario/robot_config.h"
 
+#include "legi/common/robot_layout.h"
 #include "yaml_reader.h"
 
 namespace legi::scenario {
@@ -86,8 +87,8 @@ ServoConfig LoadServoConfig(const std::string& path) {
   }
   if (r.Has("joint_models")) {
     MapReader jm(r.Node("joint_models"), path, r.Key("joint_models"));
-    const char* joints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
-    for (int j = 0; j < 5; ++j) {
+    const auto& joints = kJointTypeNames;
+    for (int j = 0; j < kJointsPerLeg; ++j) {
       if (!jm.Has(joints[j])) continue;
       std::string name = jm.Get<std::string>(joints[j], "a string");
       bool known = name == c.model;

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "legi/common/error.h"
+#include "legi/common/robot_layout.h"
 #include "yaml_reader.h"
 
 namespace legi::scenario {
@@ -154,13 +155,13 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   if (r.Has("overload_threshold")) {
     // one number for every joint, or a mapping joint -> number
     YAML::Node n = r.Node("overload_threshold");
-    const char* joints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
+    const auto& joints = kJointTypeNames;
     if (n.IsScalar()) {
       double v = Positive(r, "overload_threshold", r.As<double>(n, "overload_threshold", "a number"));
       s.overload_threshold.fill(v);
     } else {
       MapReader rr(n, path, "overload_threshold");
-      for (int j = 0; j < 5; ++j) {
+      for (int j = 0; j < kJointsPerLeg; ++j) {
         std::string key = std::string("overload_threshold.") + joints[j];
         s.overload_threshold[j] =
             Positive(rr, key, rr.Get<double>(joints[j], "a number", s.overload_threshold[j]));

@@ -120,9 +120,10 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
     }
     root->DeleteChild(keyframe);
   }
-  if (robot_qpos.size() != 37) {
+  if (robot_qpos.size() != 7 + kJoints) {
     throw InputError(files.mjcf, "keyframe stance",
-                     "missing or not 37 values (free joint + 30 hinges)");
+                     "missing or not " + std::to_string(7 + kJoints) + " values (free joint + " +
+                         std::to_string(kJoints) + " hinges)");
   }
 
   // robot pose in the world
@@ -197,7 +198,7 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
     contact = doc.NewElement("contact");
     root->InsertEndChild(contact);
   }
-  for (const char* leg : {"AR", "BR", "CR", "CL", "BL", "AL"}) {
+  for (const char* leg : kLegNames) {
     tinyxml2::XMLElement* pair = doc.NewElement("pair");
     pair->SetAttribute("geom1", (std::string(leg) + "_foot").c_str());
     pair->SetAttribute("geom2", "floor");
@@ -253,7 +254,7 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
     g->SetAttribute("conaffinity", 0);
     g->SetAttribute("rgba", "0.55 0.75 0.95 0.8");
     worldbody->InsertAfterChild(worldbody->FirstChildElement("geom"), g);
-    for (const char* leg : {"AR", "BR", "CR", "CL", "BL", "AL"}) {
+    for (const char* leg : kLegNames) {
       tinyxml2::XMLElement* pair = doc.NewElement("pair");
       pair->SetAttribute("geom1", (std::string(leg) + "_foot").c_str());
       pair->SetAttribute("geom2", "slippery_patch");
@@ -290,17 +291,15 @@ RobotIndex RobotIndex::Lookup(const mjModel* m) {
     if (i < 0) throw RunError("model has no " + std::string(mju_type2Str(type)) + " '" + name + "'");
     return i;
   };
-  static const char* kLegs[6] = {"AR", "BR", "CR", "CL", "BL", "AL"};
-  static const char* kJoints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
   RobotIndex r;
   r.root_body = id(mjOBJ_BODY, "base_link");
   int root_joint = id(mjOBJ_JOINT, "root");
   r.root_qpos = m->jnt_qposadr[root_joint];
   r.root_dof = m->jnt_dofadr[root_joint];
-  for (int l = 0; l < 6; ++l) {
-    for (int j = 0; j < 5; ++j) {
-      std::string base = std::string(kLegs[l]) + "_" + kJoints[j];
-      int k = l * 5 + j;
+  for (int l = 0; l < kLegs; ++l) {
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      std::string base = std::string(kLegNames[l]) + "_" + kJointTypeNames[j];
+      int k = JointIndex(l, j);
       r.joint[k] = id(mjOBJ_JOINT, base + "_joint");
       if (m->jnt_type[r.joint[k]] != mjJNT_HINGE) throw RunError(base + "_joint is not a hinge");
       r.qpos[k] = m->jnt_qposadr[r.joint[k]];
@@ -308,10 +307,11 @@ RobotIndex RobotIndex::Lookup(const mjModel* m) {
       r.actuator[k] = id(mjOBJ_ACTUATOR, base);
       r.leg_bodies[l].push_back(id(mjOBJ_BODY, base));
     }
-    r.tip_site[l] = id(mjOBJ_SITE, std::string(kLegs[l]) + "_tip");
+    r.tip_site[l] = id(mjOBJ_SITE, std::string(kLegNames[l]) + "_tip");
   }
   r.camera = id(mjOBJ_CAMERA, "d435");
   r.stance_key = id(mjOBJ_KEY, "stance");
+  r.torso_geom = id(mjOBJ_GEOM, "torso");
   return r;
 }
 
@@ -336,9 +336,9 @@ std::unique_ptr<mjModel, ModelDeleter> CompileWorld(const WorldSpec& world) {
 
 Simulation::Simulation(const WorldSpec& world, const scenario::ServoConfig& servos)
     : world_(world), model_(CompileWorld(world)), data_(mj_makeData(model_.get())),
-      index_(RobotIndex::Lookup(model_.get())), servos_(30, servos) {
+      index_(RobotIndex::Lookup(model_.get())), servos_(kJoints, servos) {
   const mjModel* m = model_.get();
-  for (int k = 0; k < 30; ++k) {
+  for (int k = 0; k < kJoints; ++k) {
     stance_.push_back(m->key_qpos[index_.stance_key * m->nq + index_.qpos[k]]);
   }
   for (const auto& o : world_.objects) {
@@ -357,50 +357,69 @@ void Simulation::Reset(uint64_t seed) {
 
 void Simulation::Step() {
   mjData* d = data_.get();
-  for (int k = 0; k < 30; ++k) {
+  for (int k = 0; k < kJoints; ++k) {
     q_[k] = d->qpos[index_.qpos[k]];
     qd_[k] = d->qvel[index_.dof[k]];
   }
   servos_.Update(q_.data(), qd_.data(), tau_.data(), model_->opt.timestep);
-  for (int k = 0; k < 30; ++k) d->ctrl[index_.actuator[k]] = tau_[k];
+  for (int k = 0; k < kJoints; ++k) d->ctrl[index_.actuator[k]] = tau_[k];
   mj_step(model_.get(), d);
 }
 
-std::array<double, 30> Simulation::JointPositions() const {
-  std::array<double, 30> q;
-  for (int k = 0; k < 30; ++k) q[k] = data_->qpos[index_.qpos[k]];
+JointArray Simulation::JointPositions() const {
+  JointArray q;
+  for (int k = 0; k < kJoints; ++k) q[k] = data_->qpos[index_.qpos[k]];
   return q;
 }
 
-std::array<double, 30> Simulation::JointVelocities() const {
-  std::array<double, 30> v;
-  for (int k = 0; k < 30; ++k) v[k] = data_->qvel[index_.dof[k]];
-  return v;
-}
-
-std::array<double, 30> Simulation::EffortReadings() const {
-  std::array<double, 30> e;
-  for (int k = 0; k < 30; ++k) e[k] = servos_.reading(k);
+JointArray Simulation::EffortReadings() const {
+  JointArray e;
+  for (int k = 0; k < kJoints; ++k) e[k] = servos_.reading(k);
   return e;
 }
 
 void Simulation::BusCycle() {
-  std::array<double, 30> q = JointPositions();
+  JointArray q = JointPositions();
   servos_.BusCycle(q.data());
 }
 
-std::array<double, 30> Simulation::PositionReadings() const {
-  std::array<double, 30> q;
-  for (int k = 0; k < 30; ++k) q[k] = servos_.position_reading(k);
+JointArray Simulation::PositionReadings() const {
+  JointArray q;
+  for (int k = 0; k < kJoints; ++k) q[k] = servos_.position_reading(k);
   return q;
+}
+
+double YawOf(const double* q) {
+  return std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
 }
 
 std::array<double, 3> Simulation::ObjectPose(int i) const {
   int b = object_bodies_.at(i);
   const mjtNum* p = data_->xpos + 3 * b;
-  const mjtNum* q = data_->xquat + 4 * b;
-  double yaw = std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
-  return {p[0], p[1], yaw};
+  return {p[0], p[1], YawOf(data_->xquat + 4 * b)};
+}
+
+TorsoPose Simulation::Torso() const {
+  const mjtNum* p = data_->qpos + index_.root_qpos;
+  const mjtNum* q = p + 3;
+  TorsoPose t;
+  t.position = Eigen::Vector3d(p[0], p[1], p[2]);
+  t.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  t.yaw_rad = YawOf(q);
+  const double zz = 1 - 2 * (q[1] * q[1] + q[2] * q[2]);
+  t.tilt_deg = std::acos(std::clamp(zz, -1.0, 1.0)) * 180.0 / M_PI;
+  return t;
+}
+
+Eigen::Vector3d Simulation::TipInTorso(int leg) const {
+  const mjtNum* p = data_->qpos + index_.root_qpos;
+  const Eigen::Quaterniond q(p[3], p[4], p[5], p[6]);
+  const Eigen::Vector3d site(data_->site_xpos + 3 * index_.tip_site[leg]);
+  return q.conjugate() * (site - Eigen::Vector3d(p[0], p[1], p[2]));
+}
+
+Eigen::Vector3d Simulation::TorsoHalfExtents() const {
+  return Eigen::Vector3d(model_->geom_size + 3 * index_.torso_geom);
 }
 
 std::string Simulation::Warnings() const {

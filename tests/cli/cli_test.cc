@@ -11,6 +11,7 @@
 #include <fcntl.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -309,6 +310,12 @@ TEST(Cli, ACrashedOrHungTrialIsAnErrorAndTheBatchGoesOn) {
     int null = open("/dev/null", O_WRONLY);
     dup2(null, 1);
     dup2(null, 2);
+    // under AddressSanitizer the worker would catch the SIGSEGV itself and exit 1 with its
+    // report; the batch is to see a worker killed by the signal, as in a release build
+    const char* asan = getenv("ASAN_OPTIONS");
+    std::string options = std::string(asan ? asan : "") + (asan && *asan ? ":" : "") +
+                          "handle_segv=0";
+    setenv("ASAN_OPTIONS", options.c_str(), 1);
     execl(bin.c_str(), bin.c_str(), "batch", scen.c_str(), "--trials", "3", "--jobs", "1",
           "--out", crashed.c_str(), static_cast<char*>(nullptr));
     _exit(127);

@@ -34,7 +34,7 @@ class AbortReturn : public ::testing::Test {
     s.surface = "carpet";
     Rng rng(1);
     sim::Simulation sim(sim::BuildWorld(s, files, rng), scenario::LoadServoConfig(files.servos));
-    for (int k = 0; k < 30; ++k) stance_q_[k] = sim.stance()[k];
+    for (int k = 0; k < kJoints; ++k) stance_q_[k] = sim.stance()[k];
     // the stance tips' height above the floor: the keyframe's torso height
     ground_z_ = -sim.data()->qpos[sim.robot().root_qpos + 2];
   }
@@ -65,7 +65,7 @@ class AbortReturn : public ::testing::Test {
     EXPECT_TRUE(ctl.done());
     *aborted = ctl.overload().has_value();
     double worst = 0;
-    for (int j = 0; j < 5; ++j) worst = std::max(worst, std::abs(q[leg * 5 + j] - stance_q_[leg * 5 + j]));
+    for (int j = 0; j < kJointsPerLeg; ++j) worst = std::max(worst, std::abs(q[JointIndex(leg, j)] - stance_q_[JointIndex(leg, j)]));
     return worst;
   }
 

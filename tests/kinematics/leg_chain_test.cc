@@ -35,7 +35,7 @@ LegVector StanceSeed(int leg) {
 LegVector RandomConfig(const LegChain& chain, std::mt19937& rng,
                        const LegVector& margin = LegVector::Zero()) {
   LegVector q;
-  for (int i = 0; i < kLegJoints; ++i) {
+  for (int i = 0; i < kJointsPerLeg; ++i) {
     q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower + margin[i],
                                                   chain.joints()[i].upper - margin[i])(rng);
   }
@@ -54,18 +54,21 @@ TEST(LegChainTest, LoadsSixLegsOfFiveJointsInOrder) {
   const RobotKinematics& kin = Weaver();
   const char* legs[6] = {"AR", "BR", "CR", "CL", "BL", "AL"};
   const char* joints[5] = {"coxa", "coxat", "femur", "tibia", "tarsus"};
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     EXPECT_EQ(chain.leg(), legs[l]);
-    EXPECT_EQ(kin.LegIndex(legs[l]), l);
+    EXPECT_EQ(LegIndex(legs[l]), l);
     ASSERT_EQ(chain.joints().size(), 5u);
-    for (int j = 0; j < 5; ++j) {
+    for (int j = 0; j < kJointsPerLeg; ++j) {
       EXPECT_EQ(chain.joints()[j].name, std::string(legs[l]) + "_" + joints[j] + "_joint");
+      EXPECT_EQ(chain.joints()[j].name, JointName(JointIndex(l, j)));
+      EXPECT_EQ(JointTypeIndex(joints[j]), j);
       EXPECT_LT(chain.joints()[j].lower, chain.joints()[j].upper);
       EXPECT_NEAR(chain.joints()[j].axis.norm(), 1.0, 1e-12);
     }
   }
-  EXPECT_EQ(kin.LegIndex("XX"), -1);
+  EXPECT_EQ(LegIndex("XX"), -1);
+  EXPECT_EQ(JointTypeIndex("knee"), -1);
   EXPECT_GT(kin.total_mass_kg(), 0.0);
 }
 
@@ -96,12 +99,12 @@ TEST(LegChainTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
   const RobotKinematics& kin = Weaver();
   std::mt19937 rng(7);
   const double h = 1e-6;  // radian
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     for (int sample = 0; sample < 50; ++sample) {
       LegVector q = RandomConfig(chain, rng);
-      Eigen::Matrix<double, 6, kLegJoints> jac = chain.Jacobian(q);
-      for (int i = 0; i < kLegJoints; ++i) {
+      Eigen::Matrix<double, 6, kJointsPerLeg> jac = chain.Jacobian(q);
+      for (int i = 0; i < kJointsPerLeg; ++i) {
         LegVector qp = q, qm = q;
         qp[i] += h;
         qm[i] -= h;
@@ -120,7 +123,7 @@ TEST(LegChainTest, JacobianMatchesFiniteDifferencesOfForwardKinematics) {
 TEST(LegIkTest, ClosedFormSolutionsReachThePoseAndIncludeTheOneItCameFrom) {
   const RobotKinematics& kin = Weaver();
   std::mt19937 rng(13);
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     for (int sample = 0; sample < 200; ++sample) {
       LegVector q = RandomConfig(chain, rng);
@@ -146,7 +149,7 @@ TEST(LegIkTest, NearbyTargetsGetTheSolutionNearTheSeed) {
   // as the controller asks: tip down, a centimetre from where the stance leg's tip is
   const RobotKinematics& kin = Weaver();
   const Eigen::Vector3d down(0, 0, -1);
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     const Eigen::Vector3d tip = chain.TipPose(StanceSeed(l)).translation();
     for (int k = 0; k < 6; ++k) {
@@ -216,7 +219,7 @@ TEST(LegIkTest, DescentsAloneConvergeToReachablePosesWithTarsusDirection) {
 
 TEST(LegIkTest, TargetAtTheSeedIsSolvedImmediately) {
   const RobotKinematics& kin = Weaver();
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     Eigen::Vector3d pos = kin.leg(l).TipPose(StanceSeed(l)).translation();
     IkResult r = SolveIk(kin.leg(l), pos, nullptr, StanceSeed(l));
     EXPECT_TRUE(r.converged);
@@ -238,16 +241,16 @@ TEST(LegIkTest, SeedOutsideTheLimitsStillEndsWithinThem) {
 TEST(LegIkTest, UnreachableTargetsDegradeGracefully) {
   const RobotKinematics& kin = Weaver();
   std::mt19937 rng(5);
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     // an upper bound on the reach from the first joint: the sum of the link offsets
     Eigen::Vector3d base = chain.Frames(LegVector::Zero()).joint[0].translation();
     double reach = 0;
     LegFrames f0 = chain.Frames(LegVector::Zero());
-    for (int i = 1; i < kLegJoints; ++i) {
+    for (int i = 1; i < kJointsPerLeg; ++i) {
       reach += (f0.joint[i].translation() - f0.joint[i - 1].translation()).norm();
     }
-    reach += (f0.tip.translation() - f0.joint[kLegJoints - 1].translation()).norm();
+    reach += (f0.tip.translation() - f0.joint[kJointsPerLeg - 1].translation()).norm();
     // many random configurations: the best of them is a bound on the closest approach
     std::vector<Eigen::Vector3d> tips;
     for (int k = 0; k < 20000; ++k) {
@@ -311,13 +314,13 @@ LegVector RandomTrackableConfig(const LegChain& chain, std::mt19937& rng) {
 TEST(TrackIkTest, ReachesANearbyPoseTipAndTarsus) {
   const RobotKinematics& kin = Weaver();
   std::mt19937 rng(12);
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     for (int k = 0; k < 100; ++k) {
       // two configurations close to each other: the tracker goes from one pose to the other's
       LegVector a = RandomTrackableConfig(chain, rng);
       LegVector b = a;
-      for (int i = 0; i < kLegJoints; ++i) {
+      for (int i = 0; i < kJointsPerLeg; ++i) {
         b[i] += std::uniform_real_distribution<double>(-0.02, 0.02)(rng);
       }
       b = chain.Clamp(b);
@@ -338,7 +341,7 @@ TEST(TrackIkTest, AnUnreachableDirectionNeverPullsTheTipOffItsTarget) {
   const RobotKinematics& kin = Weaver();
   std::mt19937 rng(31);
   int improved = 0, samples = 0;
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     for (int k = 0; k < 100; ++k) {
       LegVector a = RandomTrackableConfig(chain, rng);
@@ -368,12 +371,12 @@ TEST(TrackIkTest, AnUnreachableDirectionNeverPullsTheTipOffItsTarget) {
 TEST(TrackIkTest, ThePostureMovesTheLegTowardsItsReferenceAndKeepsTheTip) {
   const RobotKinematics& kin = Weaver();
   std::mt19937 rng(32);
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = kin.leg(l);
     for (int k = 0; k < 20; ++k) {
       LegVector a = RandomTrackableConfig(chain, rng);
       LegVector ref = a;
-      for (int i = 0; i < kLegJoints; ++i) {
+      for (int i = 0; i < kJointsPerLeg; ++i) {
         ref[i] += std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
       }
       ref = chain.Clamp(ref);

@@ -20,7 +20,7 @@ const RobotKinematics& Weaver() {
 // a random configuration at least margin inside the limits
 LegVector RandomConfig(const LegChain& chain, double margin, std::mt19937& rng) {
   LegVector q;
-  for (int i = 0; i < kLegJoints; ++i) {
+  for (int i = 0; i < kJointsPerLeg; ++i) {
     q[i] = std::uniform_real_distribution<double>(chain.joints()[i].lower + margin,
                                                   chain.joints()[i].upper - margin)(rng);
   }
@@ -40,7 +40,7 @@ Eigen::Vector3d Hip(const LegChain& chain) {
 TEST(NearestReachableTest, ReachablePointsAreTheirOwnAnswer) {
   const ReachOptions options;
   std::mt19937 rng(21);
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = Weaver().leg(l);
     for (int k = 0; k < 50; ++k) {
       Eigen::Vector3d target =
@@ -58,7 +58,7 @@ TEST(NearestReachableTest, ReachablePointsAreTheirOwnAnswer) {
 TEST(NearestReachableTest, PointsTheTipDownWhereItCan) {
   // a few centimetres below and around each leg's mount, where a standing leg's tip goes
   const Eigen::Vector3d down(0, 0, -1);
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = Weaver().leg(l);
     Eigen::Vector3d out = chain.mount().linear().col(0);
     for (double z : {-0.20, -0.15, -0.10}) {
@@ -78,7 +78,7 @@ TEST(NearestReachableTest, UnreachablePointsLandOnTheClosestPointOfTheBoundary) 
   const ReachOptions options;
   std::mt19937 rng(22);
   int unreachable = 0;
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = Weaver().leg(l);
     // many random configurations within the margins: none may get closer than the answer
     std::vector<Eigen::Vector3d> tips;
@@ -86,7 +86,7 @@ TEST(NearestReachableTest, UnreachablePointsLandOnTheClosestPointOfTheBoundary) 
       tips.push_back(chain.TipPose(RandomConfig(chain, options.limit_margin_rad, rng)).translation());
     }
     // targets in a ball around the hip, most of them out of reach
-    for (int k = 0; k < 30; ++k) {
+    for (int k = 0; k < kJoints; ++k) {
       Eigen::Vector3d u;
       do {
         for (int i = 0; i < 3; ++i) u[i] = std::uniform_real_distribution<double>(-1, 1)(rng);
@@ -116,7 +116,7 @@ TEST(NearestReachableTest, UnreachablePointsLandOnTheClosestPointOfTheBoundary) 
 }
 
 TEST(NearestReachableTest, DeterministicAndFarTargetsStretchTheLegTowardsThem) {
-  for (int l = 0; l < 6; ++l) {
+  for (int l = 0; l < kLegs; ++l) {
     const LegChain& chain = Weaver().leg(l);
     const Eigen::Vector3d hip = Hip(chain);
     const Eigen::Vector3d towards = (chain.mount().linear().col(0) - 0.3 * Eigen::Vector3d::UnitZ())

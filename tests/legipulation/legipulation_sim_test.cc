@@ -57,7 +57,7 @@ TorsoPose TorsoOf(const sim::Simulation& sim) {
 }
 
 std::string JointName(int k) {
-  return std::string(kinematics::LegNames()[k / 5]) + "_" + kinematics::JointNames()[k % 5];
+  return std::string(kLegNames[LegOf(k)]) + "_" + kJointTypeNames[JointType(k)];
 }
 
 // what one manipulation did
@@ -71,8 +71,8 @@ struct Outcome {
   double motion_max_prev_m = 0;
   double max_ik_error_m = 0;
   std::optional<legipulation::OverloadEvent> overload;
-  std::array<double, 30> peak_motion_reading{};  // |reading| seen in the motion phase
-  std::vector<std::pair<double, std::array<double, 30>>> motion_readings;  // (t, readings)
+  JointArray peak_motion_reading{};  // |reading| seen in the motion phase
+  std::vector<std::pair<double, JointArray>> motion_readings;  // (t, readings)
   double leg_to_stance_encoders_m = 0;  // URDF tip from the encoders vs the stance tip
   double leg_to_stance_site_m = 0;      // true tip site (torso frame) vs the stance tip
   bool any_shutdown = false;
@@ -118,8 +118,8 @@ class Legipulation : public ::testing::Test {
   Outcome Manipulate(sim::Simulation& sim, const std::string& leg_option,
                  const control::ManipulationParams& params) {
     Outcome r;
-    control::JointArray stance_q;
-    for (int k = 0; k < 30; ++k) stance_q[k] = sim.stance()[k];
+    legi::JointArray stance_q;
+    for (int k = 0; k < kJoints; ++k) stance_q[k] = sim.stance()[k];
     control::StanceController stance(kin_, stance_q);
     const int bus_steps = std::max(1, static_cast<int>(std::lround(servo_.bus_period_s /
                                                                    sim.timestep())));
@@ -158,15 +158,15 @@ class Legipulation : public ::testing::Test {
       }
       if ((steps - 1) % bus_steps == 0) {
         sim.servos().BusCycle();
-        const control::JointArray pos = sim.JointPositions(), eff = sim.EffortReadings();
+        const legi::JointArray pos = sim.JointPositions(), eff = sim.EffortReadings();
         // the cycles the monitor checks: those that start in the motion phase
         if (ctl.phase() == control::Phase::kMotion) r.motion_readings.emplace_back(sim.time() - t0, eff);
         control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);
-        for (int k = 0; k < 30; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
+        for (int k = 0; k < kJoints; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
         if (out.phase == control::Phase::kMotion) {
           if (r.t_motion_start < 0) r.t_motion_start = sim.time() - t0;
           r.t_motion_end = sim.time() - t0;
-          for (int k = 0; k < 30; ++k) {
+          for (int k = 0; k < kJoints; ++k) {
             r.peak_motion_reading[k] = std::max(r.peak_motion_reading[k], std::abs(eff[k]));
           }
           const TorsoPose tp = TorsoOf(sim);
@@ -176,7 +176,7 @@ class Legipulation : public ::testing::Test {
             double e = (desired - actual).norm();
             if (diag_) {
               kinematics::LegVector gq, eq;
-              for (int j = 0; j < 5; ++j) { gq[j] = out.goals[l * 5 + j]; eq[j] = pos[l * 5 + j]; }
+              for (int j = 0; j < kJointsPerLeg; ++j) { gq[j] = out.goals[JointIndex(l, j)]; eq[j] = pos[JointIndex(l, j)]; }
               Eigen::Vector3d fk_goal = kin_.leg(l).TipPose(gq).translation();
               Eigen::Vector3d fk_enc = kin_.leg(l).TipPose(eq).translation();
               std::printf("DIAG t=%.2f e=%.2f ik=%.2f enc_vs_site=%.2f goal_vs_enc=%.2f ikerr_out=%.2f d=(%.3f %.3f %.3f)\n",
@@ -209,7 +209,7 @@ class Legipulation : public ::testing::Test {
     // back at stance: the tip from the encoders (as RunTrial scores it) and the true tip site
     auto q = sim.JointPositions();
     kinematics::LegVector lq;
-    for (int j = 0; j < 5; ++j) lq[j] = q[r.leg * 5 + j];
+    for (int j = 0; j < kJointsPerLeg; ++j) lq[j] = q[JointIndex(r.leg, j)];
     const Eigen::Vector3d stance_tip = stance.stance_tips()[r.leg];
     r.leg_to_stance_encoders_m = (kin_.leg(r.leg).TipPose(lq).translation() - stance_tip).norm();
     {
@@ -222,9 +222,9 @@ class Legipulation : public ::testing::Test {
     r.torso_z_end = end.p.z();
     r.fell = r.max_tilt_deg > 30.0 || end.p.z() < 0.5 * start.p.z();
     r.any_shutdown = sim.servos().any_shutdown();
-    for (int k = 0; k < 30; ++k) {
+    for (int k = 0; k < kJoints; ++k) {
       if (sim.servos().shutdown(k)) r.shutdown_joints.push_back(k);
-      if (k / 5 == r.leg) r.peak_abs_effort_leg = std::max(r.peak_abs_effort_leg,
+      if (LegOf(k) == r.leg) r.peak_abs_effort_leg = std::max(r.peak_abs_effort_leg,
                                                            sim.servos().peak_abs_effort(k));
     }
     r.warnings = sim.Warnings();
@@ -236,14 +236,14 @@ class Legipulation : public ::testing::Test {
                 "(vs previous cycle's goal: max %.2f mm); IK max %.2f mm; leg peak |effort| %.0f; "
                 "back at stance %.1f mm (encoders) %.1f mm (site); tilt max %.2f deg; torso z "
                 "%.4f -> %.4f m; shutdown %s\n",
-                what, kinematics::LegNames()[r.leg], r.t_motion_start, r.t_motion_end,
+                what, kLegNames[r.leg], r.t_motion_start, r.t_motion_end,
                 r.motion_cycles, 1e3 * r.motion_max_m, 1e3 * r.motion_rms_m,
                 1e3 * r.motion_max_prev_m, 1e3 * r.max_ik_error_m, r.peak_abs_effort_leg,
                 1e3 * r.leg_to_stance_encoders_m, 1e3 * r.leg_to_stance_site_m, r.max_tilt_deg,
                 r.torso_z_start, r.torso_z_end, r.any_shutdown ? "YES" : "no");
     std::printf("[%s] peak |reading| in motion, %s coxa..tarsus:", what,
-                kinematics::LegNames()[r.leg]);
-    for (int j = 0; j < 5; ++j) std::printf(" %.0f", r.peak_motion_reading[r.leg * 5 + j]);
+                kLegNames[r.leg]);
+    for (int j = 0; j < kJointsPerLeg; ++j) std::printf(" %.0f", r.peak_motion_reading[JointIndex(r.leg, j)]);
     std::printf("\n");
     if (r.overload) {
       std::printf("[%s] overload: joint %s, effort %.1f >= threshold %.0f at t = %.3f s\n", what,
@@ -323,10 +323,10 @@ TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
   ASSERT_FALSE(free.overload.has_value());
   const int leg = free.leg;
   int tested = 0;
-  for (int j = 0; j < 5; ++j) {
-    const double peak = free.peak_motion_reading[leg * 5 + j];
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    const double peak = free.peak_motion_reading[JointIndex(leg, j)];
     if (peak < 200) continue;  // a joint that hardly works in this motion
-    SCOPED_TRACE(JointName(leg * 5 + j));
+    SCOPED_TRACE(JointName(JointIndex(leg, j)));
     control::ManipulationParams params;
     params.overload_threshold[j] = std::round(0.6 * peak);
     // the monitor alone: no caution band and no load cap, which keep a joint's load under its
@@ -340,17 +340,17 @@ TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
                                         << " under the free-air peak " << peak;
     std::printf("[threshold %s = %.0f (free-air peak %.0f)] overload on %s, effort %.1f at "
                 "t = %.3f s; back at stance %.1f mm\n",
-                JointName(leg * 5 + j).c_str(), params.overload_threshold[j], peak,
+                JointName(JointIndex(leg, j)).c_str(), params.overload_threshold[j], peak,
                 JointName(r.overload->joint).c_str(), r.overload->effort, r.overload->time_s,
                 1e3 * r.leg_to_stance_encoders_m);
-    EXPECT_EQ(r.overload->joint, leg * 5 + j);
+    EXPECT_EQ(r.overload->joint, JointIndex(leg, j));
     EXPECT_EQ(r.overload->threshold, params.overload_threshold[j]);
     EXPECT_GE(std::abs(r.overload->effort), params.overload_threshold[j]);
     // the first motion cycle with any watched reading at or over its threshold is the event
     double first = -1;
     for (const auto& [t, e] : r.motion_readings) {
       for (int jj = 0; jj < 5 && first < 0; ++jj) {
-        if (std::abs(e[leg * 5 + jj]) >= params.overload_threshold[jj]) first = t;
+        if (std::abs(e[JointIndex(leg, jj)]) >= params.overload_threshold[jj]) first = t;
       }
       if (first >= 0) break;
     }
@@ -384,7 +384,7 @@ TEST(ChooseLegs, TheObstaclesSideThenTheOtherFrontLegWhenOneIsOut) {
 
 TEST(OverloadMonitor, PerJointThresholdsOnWatchedLegsOnly) {
   legipulation::OverloadMonitor m({3200, 1000, 3200, 3200, 3200});
-  std::array<double, 30> e{};
+  JointArray e{};
   EXPECT_FALSE(m.Check(0.1, e, {5}));
   e[5 * 5 + 1] = -999;  // AL coxat, under its own threshold
   e[5 * 5 + 0] = 3199;  // AL coxa, under 3200
@@ -397,7 +397,7 @@ TEST(OverloadMonitor, PerJointThresholdsOnWatchedLegsOnly) {
   EXPECT_EQ(ev->threshold, 1000);
   EXPECT_EQ(ev->time_s, 0.3);
   // the same reading on a leg that is not watched is ignored
-  std::array<double, 30> other{};
+  JointArray other{};
   other[0 * 5 + 1] = 5000;
   EXPECT_FALSE(m.Check(0.4, other, {5}));
   EXPECT_TRUE(m.Check(0.4, other, {0}));

@@ -256,7 +256,7 @@ TEST(ServoConfig, ShippedFileAndEffortScale) {
   EXPECT_DOUBLE_EQ(c.effort_quantum, 4.5);
   EXPECT_GT(c.shutdown_persistence_s, 0.0);
   // every joint the one model unless the file says otherwise
-  for (int j = 0; j < 5; ++j) EXPECT_EQ(c.ForJoint(j).model, c.model);
+  for (int j = 0; j < kJointsPerLeg; ++j) EXPECT_EQ(c.ForJoint(j).model, c.model);
   // the what-if: effort proportional to the torque, 4603 at stall
   c.effort_mapping = "torque_proportional";
   EXPECT_NEAR(c.TorqueFromEffort(3200), 5.84, 0.01);

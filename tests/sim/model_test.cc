@@ -59,8 +59,8 @@ TEST_F(RobotModel, UrdfAgreesOnNamesAxesLimitsAndTips) {
   for (int sample = 0; sample < 200; ++sample) {
     // a random configuration within the limits, torso at the origin
     mj_resetData(m_, d_);
-    for (int k = 0; k < 30; ++k) {
-      const auto& cj = kin.leg(k / 5).joints()[k % 5];
+    for (int k = 0; k < kJoints; ++k) {
+      const auto& cj = kin.leg(LegOf(k)).joints()[JointType(k)];
       d_->qpos[idx.qpos[k]] = rng.Uniform(cj.lower, cj.upper);
     }
     d_->qpos[idx.root_qpos + 2] = 0;
@@ -68,12 +68,12 @@ TEST_F(RobotModel, UrdfAgreesOnNamesAxesLimitsAndTips) {
     for (int l = 0; l < 6; ++l) {
       const auto& chain = kin.leg(l);
       kinematics::LegVector q;
-      for (int j = 0; j < 5; ++j) q[j] = d_->qpos[idx.qpos[l * 5 + j]];
+      for (int j = 0; j < kJointsPerLeg; ++j) q[j] = d_->qpos[idx.qpos[JointIndex(l, j)]];
       kinematics::LegFrames f = chain.Frames(q);
       Eigen::Vector3d tip_mj(d_->site_xpos + 3 * idx.tip_site[l]);
       ASSERT_LT((f.tip.translation() - tip_mj).norm(), 1e-3) << chain.leg() << " sample " << sample;
-      for (int j = 0; j < 5; ++j) {
-        int jid = idx.joint[l * 5 + j];
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        int jid = idx.joint[JointIndex(l, j)];
         const auto& cj = chain.joints()[j];
         // same name, limits and axis direction in the body frame
         ASSERT_EQ(cj.name, mj_id2name(m_, mjOBJ_JOINT, jid));

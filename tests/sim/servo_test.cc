@@ -266,7 +266,6 @@ TEST(ServoBusFaults, AFaultShutdownIsLimpButNotAnOverload) {
   h.bank.ForceShutdown(1);
   h.Cycle(1);
   EXPECT_TRUE(h.bank.shutdown(1));
-  EXPECT_TRUE(h.bank.hardware_error(1));
   EXPECT_FALSE(h.bank.overload_shutdown(1));
   EXPECT_FALSE(h.bank.any_overload_shutdown());
   EXPECT_TRUE(h.bank.any_shutdown());

@@ -33,7 +33,7 @@ class Standing : public ::testing::TestWithParam<std::string> {
                                         scenario::LoadServoConfig(files.servos));
     sim_->Reset(1);
     kin_ = kinematics::RobotKinematics::FromUrdf(test::Source("models/weaver/weaver.urdf"));
-    for (int k = 0; k < 30; ++k) stance_[k] = sim_->stance()[k];
+    for (int k = 0; k < kJoints; ++k) stance_[k] = sim_->stance()[k];
   }
 
   // run for `seconds` with a 100 Hz controller that calls goals(t) -> joint goals
@@ -43,9 +43,9 @@ class Standing : public ::testing::TestWithParam<std::string> {
     for (int i = 0; i < steps; ++i) {
       if (i % 10 == 0) {
         sim_->servos().BusCycle();
-        control::JointArray g = goals(sim_->time());
-        for (int k = 0; k < 30; ++k) sim_->servos().SetGoal(k, g[k]);
-        for (int k = 0; k < 30; ++k) max_reading_[k] = std::max(max_reading_[k],
+        legi::JointArray g = goals(sim_->time());
+        for (int k = 0; k < kJoints; ++k) sim_->servos().SetGoal(k, g[k]);
+        for (int k = 0; k < kJoints; ++k) max_reading_[k] = std::max(max_reading_[k],
                                                                  std::abs(sim_->servos().reading(k)));
       }
       sim_->Step();
@@ -55,8 +55,8 @@ class Standing : public ::testing::TestWithParam<std::string> {
 
   std::unique_ptr<Simulation> sim_;
   kinematics::RobotKinematics kin_;
-  control::JointArray stance_{};
-  std::array<double, 30> max_reading_{};
+  legi::JointArray stance_{};
+  JointArray max_reading_{};
 };
 
 TEST_P(Standing, SixLegsTenSeconds) {
@@ -96,7 +96,7 @@ TEST_P(Standing, FiveLegsWithAFrontLegLifted) {
     // the torso moves away from the lifted leg: behind it and to the other side
     EXPECT_LT(shift.x(), 0);
     EXPECT_LT(shift.y() * tips[lifted].y(), 0);
-    control::JointArray last = stance_;
+    legi::JointArray last = stance_;
     auto goals = [&](double t) {
       double a = control::SmoothStep((t - 1.0) / 1.0);  // shift over 1 s
       double b = control::SmoothStep((t - 2.0) / 1.0);  // then lift over 1 s
@@ -121,8 +121,8 @@ TEST_P(Standing, FiveLegsWithAFrontLegLifted) {
     EXPECT_LT(d2, 0.001) << "drift in the next 5 s (m)";
     EXPECT_LE(d2, d1 + 2e-4) << "drift grows with time";
     EXPECT_LT(t2.tilt_deg, 2.0);
-    for (int k = 0; k < 30; ++k) {
-      if (k / 5 == lifted) continue;
+    for (int k = 0; k < kJoints; ++k) {
+      if (LegOf(k) == lifted) continue;
       EXPECT_LT(max_reading_[k], 2500) << "stance servo " << k;
     }
     EXPECT_FALSE(sim_->servos().any_shutdown());

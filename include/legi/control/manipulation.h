@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "legi/common/robot_layout.h"
 #include "legi/control/stance.h"
 #include "legi/legipulation/sequence.h"
 #include "legi/scenario/robot_config.h"
@@ -24,7 +25,7 @@ struct ManipulationParams {
   // tip speed and acceleration: 0.15 m/s, the middle of the sweep speeds that worked on the
   // prototype (docs/robot.md: 0.12-0.18 m/s)
   trajectory::MotionLimits limits{0.15, 1.0, 1.5, 6.0};
-  std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
+  std::array<double, kJointsPerLeg> overload_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
   // How the abort protects the servos (their shutdown, 3500, is close above the threshold, and
   // a reading reaches the controller a bus cycle late, so against a rigid obstacle the load
   // rises a few hundred past the threshold before an abort takes hold):
@@ -49,7 +50,7 @@ struct ManipulationParams {
   double caution_frac = 0.8;
   double min_feed = 0.05;
   bool watch_supporting = true;
-  std::array<double, 5> supporting_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
+  std::array<double, kJointsPerLeg> supporting_threshold = {3200, 3200, 3200, 3200, 3200};  // effort
   double back_off_m = 0.03;  // metre
   double stall_cap_frac = 1.03;
   scenario::ServoConfig servo{};
@@ -75,15 +76,15 @@ struct ManipulationParams {
   // they are, as on overload; a servo with torque off is given its present position
   int max_silent_cycles = 5;
   // legs that do not carry the body (a servo shut down): the torso shifts over the others
-  std::array<bool, 6> not_supporting{};
+  PerLeg<bool> not_supporting{};
 };
 
 // The servo bus as the controller reads it in one cycle.
 struct BusReadings {
   JointArray positions{};  // radian, present positions of the last status packets
   JointArray efforts{};    // present current, mA (the paper's effort)
-  std::array<bool, 30> fresh{};           // the status packet arrived this cycle
-  std::array<bool, 30> hardware_error{};  // the servo reports a hardware error (torque off)
+  std::array<bool, kJoints> fresh{};           // the status packet arrived this cycle
+  std::array<bool, kJoints> hardware_error{};  // the servo reports a hardware error (torque off)
   // every servo answered with no error (what a plain positions-and-efforts cycle means)
   static BusReadings Healthy(const JointArray& positions, const JointArray& efforts);
 };
@@ -140,7 +141,7 @@ class ManipulationController {
   // the motion abandoned (overload or fault): hold at the measured positions, then return
   void Abandon(double t, const JointArray& positions);
   void BuildPlans(const std::vector<Eigen::Vector3d>& starts);
-  JointArray Solve(const Eigen::Vector2d& shift, const std::array<Eigen::Vector3d, 6>& tips_stance_frame,
+  JointArray Solve(const Eigen::Vector2d& shift, const PerLeg<Eigen::Vector3d>& tips_stance_frame,
                    double* err);
 
   const StanceController& stance_;
@@ -150,7 +151,7 @@ class ManipulationController {
   std::vector<int> legs_;
   legipulation::OverloadMonitor monitor_, support_monitor_;
   std::vector<int> supporting_;  // the legs support_monitor_ watches (none unless watch_supporting)
-  std::array<scenario::ServoConfig, 5> joint_servo_;  // params_.servo.ForJoint(j)
+  std::array<scenario::ServoConfig, kJointsPerLeg> joint_servo_;  // params_.servo.ForJoint(j)
   Eigen::Vector2d shift_ = Eigen::Vector2d::Zero();
   std::vector<legipulation::LegPlan> plans_;
   std::vector<trajectory::Trajectory> returns_;
@@ -158,8 +159,8 @@ class ManipulationController {
   double phase_start_ = 0;
   std::optional<legipulation::OverloadEvent> overload_;
   std::optional<FaultEvent> fault_;
-  std::array<int, 30> silent_cycles_{};
-  std::array<bool, 30> known_errors_{};  // hardware errors already there at the first cycle
+  std::array<int, kJoints> silent_cycles_{};
+  std::array<bool, kJoints> known_errors_{};  // hardware errors already there at the first cycle
 
   JointArray last_goals_{};
   double last_t_ = -1;

@@ -9,11 +9,11 @@
 #include <array>
 #include <vector>
 
+#include "legi/common/robot_layout.h"
 #include "legi/kinematics/leg_chain.h"
 
 namespace legi::control {
 
-using JointArray = std::array<double, 30>;
 
 struct StanceParams {
   // 0..1: how far towards the centroid of the support polygon the torso moves. Half way keeps
@@ -36,7 +36,7 @@ class StanceController {
                    const StanceParams& params = StanceParams());
 
   // stance tip positions, body frame at stance (metre)
-  const std::array<Eigen::Vector3d, 6>& stance_tips() const { return tips_; }
+  const PerLeg<Eigen::Vector3d>& stance_tips() const { return tips_; }
 
   // torso shift (body frame x, y) that moves the centre of the torso over the centroid of the
   // support polygon left when `lifted_leg` is off the ground (capped by max_shift_m)
@@ -48,7 +48,7 @@ class StanceController {
   // joint goals with the torso shifted by `shift` (body frame, metre) and each leg's tip at
   // `tips[leg]` (stance frame: body frame before the shift). Tracking IK from `seed` (the
   // previous cycle's goals): continuous in the targets.
-  JointArray Goals(const Eigen::Vector2d& shift, const std::array<Eigen::Vector3d, 6>& tips,
+  JointArray Goals(const Eigen::Vector2d& shift, const PerLeg<Eigen::Vector3d>& tips,
                    const JointArray& seed, double* worst_error_m = nullptr) const;
 
   const kinematics::RobotKinematics& kinematics() const { return kin_; }
@@ -58,7 +58,7 @@ class StanceController {
   const kinematics::RobotKinematics& kin_;
   JointArray stance_q_;
   StanceParams params_;
-  std::array<Eigen::Vector3d, 6> tips_;
+  PerLeg<Eigen::Vector3d> tips_;
 };
 
 // a smooth 0..1 ramp over [0, 1] (zero velocity at both ends)

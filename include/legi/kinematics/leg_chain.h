@@ -9,10 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "legi/common/robot_layout.h"
+
 namespace legi::kinematics {
 
-constexpr int kLegJoints = 5;
-using LegVector = Eigen::Matrix<double, kLegJoints, 1>;
+using LegVector = Eigen::Matrix<double, kJointsPerLeg, 1>;
 
 // One revolute joint: fixed transform from the parent joint's frame, then rotation about axis.
 struct ChainJoint {
@@ -26,7 +27,7 @@ struct ChainJoint {
 
 // Frames of a leg at a configuration: every joint (after its rotation) and the tip.
 struct LegFrames {
-  std::array<Eigen::Isometry3d, kLegJoints> joint;
+  std::array<Eigen::Isometry3d, kJointsPerLeg> joint;
   Eigen::Isometry3d tip;
 };
 
@@ -46,9 +47,9 @@ class LegChain {
   Eigen::Isometry3d TipPose(const LegVector& q) const { return Frames(q).tip; }
 
   // 6 x 5 geometric Jacobian of the tip (linear rows first) in the body frame
-  Eigen::Matrix<double, 6, kLegJoints> Jacobian(const LegVector& q) const;
+  Eigen::Matrix<double, 6, kJointsPerLeg> Jacobian(const LegVector& q) const;
   // the same from frames already computed (Frames(q))
-  Eigen::Matrix<double, 6, kLegJoints> Jacobian(const LegFrames& frames) const;
+  Eigen::Matrix<double, 6, kJointsPerLeg> Jacobian(const LegFrames& frames) const;
 
   LegVector Lower() const;
   LegVector Upper() const;
@@ -161,20 +162,23 @@ class RobotKinematics {
   // throws legi::InputError naming the file on a missing or malformed URDF
   static RobotKinematics FromUrdf(const std::string& path);
 
-  const std::array<LegChain, 6>& legs() const { return legs_; }
+  const PerLeg<LegChain>& legs() const { return legs_; }
   const LegChain& leg(int i) const { return legs_[i]; }
-  int LegIndex(const std::string& name) const;  // -1 when unknown
   double total_mass_kg() const { return total_mass_kg_; }
 
  private:
-  std::array<LegChain, 6> legs_;
+  PerLeg<LegChain> legs_;
   double total_mass_kg_ = 0;
 };
 
-// Leg names and joint names, OpenSHC order.
-const std::array<const char*, 6>& LegNames();
-const std::array<const char*, kLegJoints>& JointNames();
-// "AR_coxa_joint" for joint k of the 30 (OpenSHC order, 5 per leg), as the URDF and MJCF name it
-std::string JointName(int k);
+// leg `leg`'s five joints out of the 30, and back
+inline LegVector LegSlice(const JointArray& q, int leg) {
+  LegVector v;
+  for (int j = 0; j < kJointsPerLeg; ++j) v[j] = q[JointIndex(leg, j)];
+  return v;
+}
+inline void SetLegSlice(JointArray* q, int leg, const LegVector& v) {
+  for (int j = 0; j < kJointsPerLeg; ++j) (*q)[JointIndex(leg, j)] = v[j];
+}
 
 }  // namespace legi::kinematics

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "legi/common/robot_layout.h"
 #include "legi/scenario/behaviour_spec.h"
 #include "legi/trajectory/trajectory.h"
 
@@ -30,7 +31,7 @@ struct ObstacleView {
 // nothing is returned when no leg the option allows is left.
 std::vector<int> ChooseLegs(const std::string& leg_option, const scenario::BehaviourSpec& b,
                             const ObstacleView& obstacle,
-                            const std::array<bool, 6>& unusable = {});
+                            const PerLeg<bool>& unusable = {});
 
 // +1 for a left leg, -1 for a right one: the mirror of the behaviour's frame
 double SideSign(int leg);
@@ -82,16 +83,16 @@ struct OverloadEvent {
 class OverloadMonitor {
  public:
   // threshold per joint of a leg (coxa, coxat, femur, tibia, tarsus), absolute effort
-  explicit OverloadMonitor(const std::array<double, 5>& threshold) : threshold_(threshold) {}
+  explicit OverloadMonitor(const std::array<double, kJointsPerLeg>& threshold) : threshold_(threshold) {}
   // the first reading of a watched leg at or over its threshold, if any
-  std::optional<OverloadEvent> Check(double time_s, const std::array<double, 30>& readings,
+  std::optional<OverloadEvent> Check(double time_s, const JointArray& readings,
                                      const std::vector<int>& legs) const;
   // the largest |reading| / threshold over the watched legs' joints (1 at the threshold)
-  double LoadRatio(const std::array<double, 30>& readings, const std::vector<int>& legs) const;
-  const std::array<double, 5>& threshold() const { return threshold_; }
+  double LoadRatio(const JointArray& readings, const std::vector<int>& legs) const;
+  const std::array<double, kJointsPerLeg>& threshold() const { return threshold_; }
 
  private:
-  std::array<double, 5> threshold_;
+  std::array<double, kJointsPerLeg> threshold_;
 };
 
 }  // namespace legi::legipulation

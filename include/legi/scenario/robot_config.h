@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "legi/common/robot_layout.h"
+
 namespace legi::scenario {
 
 // The figures that differ between Dynamixel models.
@@ -37,7 +39,7 @@ struct ServoConfig {
   double shutdown_persistence_s = 0.03;
 
   std::vector<ServoModel> models;               // other models a joint may use
-  std::array<std::string, 5> joint_models{};     // per joint of a leg; "" is `model`
+  std::array<std::string, kJointsPerLeg> joint_models{};     // per joint of a leg; "" is `model`
 
   // effort on the paper's scale for a motor torque
   double EffortFromTorque(double torque_nm) const;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "legi/common/robot_layout.h"
 #include "legi/scenario/camera_params.h"
 #include "legi/scenario/fault_params.h"
 #include "legi/scenario/perception_params.h"
@@ -66,7 +67,7 @@ struct Scenario {
   int attempts = 2;
   // effort threshold of the overload monitor per joint of a leg (coxa, coxat, femur, tibia,
   // tarsus); the paper's 3200 unless the scenario says otherwise
-  std::array<double, 5> overload_threshold = {3200, 3200, 3200, 3200, 3200};
+  std::array<double, kJointsPerLeg> overload_threshold = {3200, 3200, 3200, 3200, 3200};
   CameraParams camera;          // the simulated D435 (`camera:`)
   PerceptionParams perception;  // the pipeline's stages (`perception:`)
   FaultParams faults;           // injected faults (`faults:`), none by default

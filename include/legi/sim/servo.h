@@ -51,8 +51,6 @@ class ServoBank {
   // the protective shutdown (the servo reached the shutdown effort), not an injected fault
   bool overload_shutdown(int i) const { return overload_shutdown_[i]; }
   bool any_overload_shutdown() const;
-  // the hardware error bit of its status packet, as the controller reads it
-  bool hardware_error(int i) const { return shutdown_[i]; }
   int count() const { return static_cast<int>(goal_.size()); }
   const scenario::ServoConfig& config() const { return config_; }
 

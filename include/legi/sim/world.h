@@ -4,12 +4,15 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Geometry>
+
 #include <array>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "legi/common/robot_layout.h"
 #include "legi/common/rng.h"
 #include "legi/scenario/robot_config.h"
 #include "legi/scenario/scenario.h"
@@ -60,13 +63,25 @@ std::unique_ptr<mjModel, ModelDeleter> CompileMjcf(const std::string& xml,
 struct RobotIndex {
   int root_body = -1;
   int root_qpos = -1, root_dof = -1;
-  std::array<int, 30> qpos{}, dof{}, actuator{}, joint{};  // OpenSHC order, 5 joints per leg
-  std::array<int, 6> tip_site{};
-  std::array<std::vector<int>, 6> leg_bodies;  // bodies of each leg (for contact checks)
+  std::array<int, kJoints> qpos{}, dof{}, actuator{}, joint{};  // OpenSHC order, 5 joints per leg
+  PerLeg<int> tip_site{};
+  PerLeg<std::vector<int>> leg_bodies;  // bodies of each leg (for contact checks)
   int camera = -1;
+  int torso_geom = -1;  // the box geom "torso"
   int stance_key = -1;
   static RobotIndex Lookup(const mjModel* m);
 };
+
+// The torso's pose in the world.
+struct TorsoPose {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // metre, world frame
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // world from torso
+  double yaw_rad = 0;   // heading about world z
+  double tilt_deg = 0;  // angle between the torso's z axis and the world's
+};
+
+// Yaw about z of a unit quaternion (w, x, y, z).
+double YawOf(const double* wxyz);
 
 // A running world: model, data, servos. Steps the physics with the servos in the loop.
 class Simulation {
@@ -91,17 +106,23 @@ class Simulation {
   double timestep() const { return model_->opt.timestep; }
 
   // robot joint positions and velocities, OpenSHC order (what the servos' encoders read)
-  std::array<double, 30> JointPositions() const;
-  std::array<double, 30> JointVelocities() const;
+  JointArray JointPositions() const;
   // the servos' latest effort readings, OpenSHC order (what the bus delivers)
-  std::array<double, 30> EffortReadings() const;
+  JointArray EffortReadings() const;
   // a bus cycle: every servo's status packet (present position and load) read
   void BusCycle();
   // the present positions of the last status packets, OpenSHC order (the encoders as the
   // controller reads them: a lost packet leaves the previous value)
-  std::array<double, 30> PositionReadings() const;
+  JointArray PositionReadings() const;
   // stance joint angles from the keyframe
   const std::vector<double>& stance() const { return stance_; }
+
+  // the torso (the free joint's pose)
+  TorsoPose Torso() const;
+  // the tip site of a leg in the current torso frame, metre (the true tip, for the scorer)
+  Eigen::Vector3d TipInTorso(int leg) const;
+  // half extents of the torso's box geom, metre (x forward, y left, z up)
+  Eigen::Vector3d TorsoHalfExtents() const;
 
   // object bodies in scenario order
   const std::vector<int>& object_bodies() const { return object_bodies_; }
@@ -121,7 +142,7 @@ class Simulation {
   ServoBank servos_;
   std::vector<double> stance_;
   std::vector<int> object_bodies_;
-  std::array<double, 30> q_{}, qd_{}, tau_{};
+  JointArray q_{}, qd_{}, tau_{};
 };
 
 // Rejects a world whose objects overlap the robot or each other at stance: throws

@@ -1,0 +1,70 @@
+// The loop every trial (and every test of the controller in the simulation) runs: the servos'
+// bus cycles at the bus rate, the controller ticked on each cycle's readings (what the robot's
+// controller gets: the encoders of the last status packets, the present currents, which packets
+// arrived, the hardware errors), its goals sent to the servos, and the physics stepped in
+// between at 1 kHz. With the default servo figures a bus cycle is every 10 ms: the 100 Hz loop.
+//
+// What a trial does besides (the camera and perception, the video, the time series, the
+// injected faults, the tip metrics) are observers of this loop. A simulation that diverges or
+// raises a MuJoCo warning ends the loop with legi::RunError.
+#pragma once
+
+#include <vector>
+
+#include "legi/control/manipulation.h"
+#include "legi/sim/world.h"
+
+namespace legi::experiment {
+
+// One control cycle of a manipulation, as the observers see it.
+struct Cycle {
+  double t_s;                                   // second, since the manipulation began
+  const control::BusReadings& bus;              // what the controller read
+  const control::ControlOutput& out;            // what it decided
+  const control::ManipulationController& ctl;   // after its tick
+};
+
+class LoopObserver {
+ public:
+  virtual ~LoopObserver() = default;
+  // before each physics step (the camera renders here)
+  virtual void BeforeStep(sim::Simulation&) {}
+  // after each physics step
+  virtual void AfterStep(sim::Simulation&) {}
+  // each control cycle of a manipulation, after the controller's tick and before its goals
+  // reach the servos (an injected fault acts here)
+  virtual void OnCycle(sim::Simulation&, const Cycle&) {}
+};
+
+// The bus as the controller reads it after a bus cycle.
+control::BusReadings ReadBus(const sim::Simulation& sim);
+
+class ControlLoop {
+ public:
+  // bus_period_s: the servos' bus period (ServoConfig::bus_period_s), at least one step
+  ControlLoop(sim::Simulation& sim, double bus_period_s);
+
+  // observers in the order they are called; not owned
+  void Observe(LoopObserver* observer) { observers_.push_back(observer); }
+
+  // stand for `seconds`: a bus cycle every bus period (the first at once), the servos holding
+  // the goals they have
+  void Stand(double seconds);
+  // run the controller to its end (ctl.done()); throws legi::RunError after max_s seconds
+  void Manipulate(control::ManipulationController& ctl, double max_s);
+
+  sim::Simulation& sim() { return sim_; }
+  int bus_steps() const { return bus_steps_; }
+  // largest torso tilt from vertical after any step so far, degree
+  double max_tilt_deg() const { return max_tilt_deg_; }
+
+ private:
+  void Step();
+
+  sim::Simulation& sim_;
+  int bus_steps_;
+  double max_tilt_deg_ = 0;
+  std::vector<LoopObserver*> observers_;
+};
+
+}  // namespace legi::experiment

@@ -1,0 +1,65 @@
+#include "legi/experiment/control_loop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "legi/common/error.h"
+
+namespace legi::experiment {
+
+control::BusReadings ReadBus(const sim::Simulation& sim) {
+  control::BusReadings bus;
+  bus.positions = sim.PositionReadings();
+  bus.efforts = sim.EffortReadings();
+  for (int k = 0; k < kJoints; ++k) {
+    bus.fresh[k] = sim.servos().fresh(k);
+    // a servo with torque off sets the hardware error bit of its status packets
+    bus.hardware_error[k] = sim.servos().shutdown(k);
+  }
+  return bus;
+}
+
+ControlLoop::ControlLoop(sim::Simulation& sim, double bus_period_s)
+    : sim_(sim),
+      bus_steps_(std::max(1, static_cast<int>(std::lround(bus_period_s / sim.timestep())))) {}
+
+void ControlLoop::Step() {
+  for (LoopObserver* o : observers_) o->BeforeStep(sim_);
+  sim_.Step();
+  for (LoopObserver* o : observers_) o->AfterStep(sim_);
+  if (sim_.Diverged()) throw RunError("simulation diverged at t=" + std::to_string(sim_.time()));
+  std::string w = sim_.Warnings();
+  if (!w.empty()) throw RunError("MuJoCo warning at t=" + std::to_string(sim_.time()) + ": " + w);
+  max_tilt_deg_ = std::max(max_tilt_deg_, sim_.Torso().tilt_deg);
+}
+
+void ControlLoop::Stand(double seconds) {
+  const int steps = static_cast<int>(std::lround(seconds / sim_.timestep()));
+  for (int i = 0; i < steps; ++i) {
+    if (i % bus_steps_ == 0) sim_.BusCycle();
+    Step();
+  }
+}
+
+void ControlLoop::Manipulate(control::ManipulationController& ctl, double max_s) {
+  const double t0 = sim_.time();
+  const int max_steps = static_cast<int>(max_s / sim_.timestep());
+  for (int step = 0; !ctl.done(); ++step) {
+    if (step > max_steps) {
+      throw RunError("manipulation did not finish in " + std::to_string(max_s) + " s");
+    }
+    if (step % bus_steps_ == 0) {
+      sim_.BusCycle();
+      const control::BusReadings bus = ReadBus(sim_);
+      const double t = sim_.time() - t0;
+      const control::ControlOutput out = ctl.Tick(t, bus);
+      const Cycle cycle{t, bus, out, ctl};
+      for (LoopObserver* o : observers_) o->OnCycle(sim_, cycle);
+      for (int k = 0; k < kJoints; ++k) sim_.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
+    }
+    Step();
+  }
+}
+
+}  // namespace legi::experiment
