@@ -26,11 +26,13 @@ int main(int argc, char** argv) {
   try {
     // the scenario's world at stance, trial 0
     auto s = legi::scenario::LoadScenario(argv[1]);
-    legi::Rng rng(s.seed);
+    const legi::TrialSeeds seeds{s.seed};
+    legi::Rng rng(seeds.world());
     auto files = legi::sim::ModelFiles::Default();
     legi::sim::Simulation sim(legi::sim::BuildWorld(s, files, rng),
                               legi::scenario::LoadServoConfig(files.servos));
-    legi::sensor::DepthCamera cam(sim, params, s.seed);
+    sim.Reset(seeds.servos());
+    legi::sensor::DepthCamera cam(sim, params, seeds.camera());
     legi::DepthImage im = cam.Capture(sim.model(), sim.mutable_data());
     legi::sensor::WritePng(argv[2], im.intrinsics.width, im.intrinsics.height, 3,
                            legi::sensor::DepthToRgb(im, 0.2, 1.2));

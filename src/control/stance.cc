@@ -34,15 +34,6 @@ Eigen::Vector2d StanceController::SupportShift(int lifted_leg) const {
   return c;
 }
 
-Eigen::Vector3d StanceController::LiftedTip(int leg) const {
-  Eigen::Vector3d tip = tips_[leg];
-  Eigen::Vector3d mount = kin_.leg(leg).mount().translation();
-  Eigen::Vector2d in = (mount.head<2>() - tip.head<2>()).normalized();
-  tip.head<2>() += params_.lift_inward_m * in;
-  tip.z() += params_.lift_height_m;
-  return tip;
-}
-
 JointArray StanceController::Goals(const Eigen::Vector2d& shift,
                                    const PerLeg<Eigen::Vector3d>& tips,
                                    const JointArray& seed, double* worst_error_m) const {

@@ -14,13 +14,14 @@ perception::Detection PerceiveScenario(const scenario::Scenario& s, const std::s
   if (!workspace.empty()) params.workspace = perception::ParseWorkspace(workspace);
 
   // trial 0's world, the robot at stance, one frame
+  const TrialSeeds seeds{s.seed};
   sim::ModelFiles files = sim::ModelFiles::Default();
-  Rng rng(Rng::Mix(s.seed, 1));
+  Rng rng(seeds.world());
   sim::WorldSpec world = sim::BuildWorld(s, files, rng);
   sim::Simulation sim(world, scenario::LoadServoConfig(files.servos));
   sim::CheckPlacement(s, sim);
-  sim.Reset(s.seed);
-  sensor::DepthCamera camera(sim, s.camera, Rng::Mix(s.seed, 2));
+  sim.Reset(seeds.servos());
+  sensor::DepthCamera camera(sim, s.camera, seeds.camera());
   mj_forward(sim.model(), sim.mutable_data());
   DepthImage frame = camera.Capture(sim.model(), sim.mutable_data());
 

@@ -39,7 +39,7 @@ uint64_t TrialSeed(const scenario::Scenario& s, const TrialOptions& o) {
 }
 
 sim::WorldSpec TrialWorld(const scenario::Scenario& s, uint64_t seed, const sim::ModelFiles& f) {
-  Rng rng(Rng::Mix(seed, 1));
+  Rng rng(TrialSeeds{seed}.world());
   return sim::BuildWorld(s, f, rng);
 }
 
@@ -361,7 +361,7 @@ class TimeSeries : public LoopObserver {
 // stance joint angles
 JointArray AtStance(const scenario::Scenario& s, uint64_t seed, sim::Simulation& sim) {
   sim::CheckPlacement(s, sim);
-  sim.Reset(seed);
+  sim.Reset(TrialSeeds{seed}.servos());
   JointArray q;
   for (int k = 0; k < kJoints; ++k) q[k] = sim.stance()[k];
   return q;
@@ -425,7 +425,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
       kin_(kinematics::RobotKinematics::FromUrdf(
           (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string())),
       stance_(kin_, AtStance(s, TrialSeed(s, o), sim_)),
-      camera_(sim_, s.camera, Rng::Mix(TrialSeed(s, o), 2)),
+      camera_(sim_, s.camera, TrialSeeds{TrialSeed(s, o)}.camera()),
       loop_(sim_, servo_.bus_period_s),
       perception_(camera_, s.perception),
       faults_(s.faults.servos, r_) {

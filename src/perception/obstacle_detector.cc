@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <sstream>
 
+#include "legi/common/rng.h"
 #include "legi/common/vectorize.h"
 #include "legi/perception/obstacle_detector.h"
 #include "stages.h"
@@ -407,8 +407,8 @@ struct ObstacleDetector::Impl {
     };
 
     // samples of three voxels; the plane through them must be near level
-    std::mt19937_64 rng(p.ground_seed);
-    std::uniform_int_distribution<size_t> pick(0, n - 1);
+    Rng rng(p.ground_seed);
+    auto pick = [&](Rng& r) { return static_cast<size_t>(r.UniformInt(n)); };
     Eigen::Vector4f best(0, 0, 1, 0);
     int best_count = 0;
     double needed = p.ground_max_iterations;

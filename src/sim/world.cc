@@ -349,10 +349,10 @@ Simulation::Simulation(const WorldSpec& world, const scenario::ServoConfig& serv
   Reset(0);
 }
 
-void Simulation::Reset(uint64_t seed) {
+void Simulation::Reset(uint64_t servo_seed) {
   mj_resetDataKeyframe(model_.get(), data_.get(), index_.stance_key);
   mj_forward(model_.get(), data_.get());
-  servos_.Reset(stance_, Rng::Mix(seed, 0x5e2f0));
+  servos_.Reset(stance_, servo_seed);
 }
 
 void Simulation::Step() {

@@ -1,2 +1,2 @@
 legi_add_test(legipulation_sim_test SOURCES legipulation_sim_test.cc
-              LIBS legi_control legi_sim legi_legipulation)
+              LIBS legi_experiment legi_control legi_sim legi_legipulation)

@@ -3,9 +3,9 @@
 // overload detector, the leg gets back to stance with no servo shut down and the robot standing;
 // the overload thresholds are honoured per joint.
 //
-// Wired as experiment::RunTrial wires a trial: 100 Hz controller on the servos' readings, the
-// servos' bus cycle every 10 physics steps, the tracking error as the desired tip against the
-// true tip site, both in the current torso frame. The obstacle view is the ground truth key
+// Run through the trial's own loop (experiment::ControlLoop): the 100 Hz controller on the bus's
+// readings, the servos' bus cycle every 10 physics steps, the physics between; the tracking error
+// as the desired tip against the true tip site, both in the current torso frame. The obstacle view is the ground truth key
 // points of a virtual box (the paper's Object 2, 300 x 224 x 115 mm at (0.36, -0.03)).
 #include <gtest/gtest.h>
 
@@ -20,6 +20,7 @@
 
 #include "legi/control/manipulation.h"
 #include "legi/control/stance.h"
+#include "legi/experiment/control_loop.h"
 #include "legi/kinematics/leg_chain.h"
 #include "legi/legipulation/sequence.h"
 #include "legi/scenario/behaviour_spec.h"
@@ -38,26 +39,6 @@ constexpr double kBoxDepth = 0.224, kBoxWidth = 0.300, kBoxHeight = 0.115;
 // the key points as a perfect perception reports them (tests/paper_box.h)
 legipulation::ObstacleView BoxView(double ground_z) {
   return test::PaperBoxView(ground_z, kBoxX, kBoxY);
-}
-
-struct TorsoPose {
-  Eigen::Vector3d p;
-  Eigen::Quaterniond q;
-  double tilt_deg;
-};
-
-TorsoPose TorsoOf(const sim::Simulation& sim) {
-  const mjtNum* p = sim.data()->qpos + sim.robot().root_qpos;
-  TorsoPose t;
-  t.p = Eigen::Vector3d(p[0], p[1], p[2]);
-  t.q = Eigen::Quaterniond(p[3], p[4], p[5], p[6]);
-  double zz = 1 - 2 * (p[4] * p[4] + p[5] * p[5]);
-  t.tilt_deg = std::acos(std::clamp(zz, -1.0, 1.0)) * 180 / M_PI;
-  return t;
-}
-
-std::string JointName(int k) {
-  return std::string(kLegNames[LegOf(k)]) + "_" + kJointTypeNames[JointType(k)];
 }
 
 // what one manipulation did
@@ -81,7 +62,6 @@ struct Outcome {
   double max_tilt_deg = 0;
   double torso_z_start = 0, torso_z_end = 0;
   bool fell = false;
-  std::string warnings;
   double t_motion_start = -1, t_motion_end = -1;
 };
 
@@ -114,120 +94,88 @@ class Legipulation : public ::testing::Test {
     return sim;
   }
 
-  // settle, then one manipulation of `leg` ("auto" chooses from the box's side) with `params`
+  // what the test looks at in each control cycle
+  class Recorder : public experiment::LoopObserver {
+   public:
+    Recorder(Outcome& r, control::Phase initial) : r_(r), phase_(initial) {}
+    void OnCycle(sim::Simulation& sim, const experiment::Cycle& c) override {
+      const JointArray& eff = c.bus.efforts;
+      // the cycles the monitor checks: those that start in the motion phase
+      if (phase_ == control::Phase::kMotion) r_.motion_readings.emplace_back(c.t_s, eff);
+      phase_ = c.ctl.phase();
+      if (c.out.phase != control::Phase::kMotion) {
+        has_prev_ = false;
+        return;
+      }
+      if (r_.t_motion_start < 0) r_.t_motion_start = c.t_s;
+      r_.t_motion_end = c.t_s;
+      for (int k = 0; k < kJoints; ++k) {
+        r_.peak_motion_reading[k] = std::max(r_.peak_motion_reading[k], std::abs(eff[k]));
+      }
+      for (const auto& [leg, desired] : c.out.desired_tips) {
+        const Eigen::Vector3d actual = sim.TipInTorso(leg);
+        const double e = (desired - actual).norm();
+        sum_sq += e * e;
+        ++r_.motion_cycles;
+        r_.motion_max_m = std::max(r_.motion_max_m, e);
+        if (has_prev_) {
+          r_.motion_max_prev_m = std::max(r_.motion_max_prev_m, (prev_desired_ - actual).norm());
+        }
+        prev_desired_ = desired;
+        has_prev_ = true;
+      }
+    }
+    double sum_sq = 0;
+
+   private:
+    Outcome& r_;
+    control::Phase phase_;
+    // the previous cycle's desired tip (has_prev_ false: none); not a std::optional, which gcc
+    // 12 flags as maybe uninitialised around Eigen's vectorised difference
+    Eigen::Vector3d prev_desired_ = Eigen::Vector3d::Zero();
+    bool has_prev_ = false;
+  };
+
+  // settle, then one manipulation of `leg` ("auto" chooses from the box's side) with `params`;
+  // a diverging simulation, a MuJoCo warning or a motion past 40 s throws (legi::RunError)
   Outcome Manipulate(sim::Simulation& sim, const std::string& leg_option,
-                 const control::ManipulationParams& params) {
+                     const control::ManipulationParams& params) {
     Outcome r;
-    legi::JointArray stance_q;
+    JointArray stance_q;
     for (int k = 0; k < kJoints; ++k) stance_q[k] = sim.stance()[k];
     control::StanceController stance(kin_, stance_q);
-    const int bus_steps = std::max(1, static_cast<int>(std::lround(servo_.bus_period_s /
-                                                                   sim.timestep())));
-    auto step = [&] {
-      sim.Step();
-      r.max_tilt_deg = std::max(r.max_tilt_deg, TorsoOf(sim).tilt_deg);
-    };
-    auto stand = [&](double seconds) {
-      int n = static_cast<int>(std::lround(seconds / sim.timestep()));
-      for (int i = 0; i < n; ++i) {
-        if (i % bus_steps == 0) sim.servos().BusCycle();
-        step();
-      }
-    };
-    stand(1.0);  // settle from the keyframe; the body frame is the settled torso
-    const TorsoPose start = TorsoOf(sim);
-    r.torso_z_start = start.p.z();
-    legipulation::ObstacleView view = BoxView(-start.p.z());
+    experiment::ControlLoop loop(sim, servo_.bus_period_s);
+    loop.Stand(1.0);  // settle from the keyframe; the body frame is the settled torso
+    const sim::TorsoPose start = sim.Torso();
+    r.torso_z_start = start.position.z();
+    legipulation::ObstacleView view = BoxView(-start.position.z());
     std::vector<int> legs = legipulation::ChooseLegs(leg_option, push_aside_, view);
     EXPECT_EQ(legs.size(), 1u);
     r.leg = legs[0];
     control::ManipulationController ctl(stance, push_aside_, legs, view, params);
-
-    double sq = 0;
-    // the previous cycle's desired tip (has_prev false: none); not a std::optional, which gcc 12
-    // flags as maybe uninitialised around Eigen's vectorised difference
-    Eigen::Vector3d prev_desired = Eigen::Vector3d::Zero();
-    bool has_prev = false;
-    const double t0 = sim.time();
-    int steps = 0;
-    const int max_steps = static_cast<int>(40.0 / sim.timestep());
-    while (!ctl.done()) {
-      if (steps++ > max_steps) {
-        ADD_FAILURE() << "manipulation did not finish in 40 s";
-        break;
-      }
-      if ((steps - 1) % bus_steps == 0) {
-        sim.servos().BusCycle();
-        const legi::JointArray pos = sim.JointPositions(), eff = sim.EffortReadings();
-        // the cycles the monitor checks: those that start in the motion phase
-        if (ctl.phase() == control::Phase::kMotion) r.motion_readings.emplace_back(sim.time() - t0, eff);
-        control::ControlOutput out = ctl.Tick(sim.time() - t0, pos, eff);
-        for (int k = 0; k < kJoints; ++k) sim.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
-        if (out.phase == control::Phase::kMotion) {
-          if (r.t_motion_start < 0) r.t_motion_start = sim.time() - t0;
-          r.t_motion_end = sim.time() - t0;
-          for (int k = 0; k < kJoints; ++k) {
-            r.peak_motion_reading[k] = std::max(r.peak_motion_reading[k], std::abs(eff[k]));
-          }
-          const TorsoPose tp = TorsoOf(sim);
-          for (const auto& [l, desired] : out.desired_tips) {
-            Eigen::Vector3d site(sim.data()->site_xpos + 3 * sim.robot().tip_site[l]);
-            Eigen::Vector3d actual = tp.q.conjugate() * (site - tp.p);
-            double e = (desired - actual).norm();
-            if (diag_) {
-              kinematics::LegVector gq, eq;
-              for (int j = 0; j < kJointsPerLeg; ++j) { gq[j] = out.goals[JointIndex(l, j)]; eq[j] = pos[JointIndex(l, j)]; }
-              Eigen::Vector3d fk_goal = kin_.leg(l).TipPose(gq).translation();
-              Eigen::Vector3d fk_enc = kin_.leg(l).TipPose(eq).translation();
-              std::printf("DIAG t=%.2f e=%.2f ik=%.2f enc_vs_site=%.2f goal_vs_enc=%.2f ikerr_out=%.2f d=(%.3f %.3f %.3f)\n",
-                          sim.time() - t0, 1e3 * e, 1e3 * (fk_goal - desired).norm(),
-                          1e3 * (fk_enc - actual).norm(), 1e3 * (fk_goal - fk_enc).norm(),
-                          1e3 * out.ik_error_m, desired.x(), desired.y(), desired.z());
-            }
-            sq += e * e;
-            ++r.motion_cycles;
-            r.motion_max_m = std::max(r.motion_max_m, e);
-            if (has_prev) {
-              r.motion_max_prev_m = std::max(r.motion_max_prev_m, (prev_desired - actual).norm());
-            }
-            prev_desired = desired;
-            has_prev = true;
-          }
-        } else {
-          has_prev = false;
-        }
-      }
-      step();
-      if (sim.Diverged()) {
-        ADD_FAILURE() << "simulation diverged at t=" << sim.time();
-        break;
-      }
-    }
-    r.motion_rms_m = r.motion_cycles ? std::sqrt(sq / r.motion_cycles) : 0;
+    Recorder recorder(r, ctl.phase());
+    loop.Observe(&recorder);
+    loop.Manipulate(ctl, 40.0);
+    r.motion_rms_m = r.motion_cycles ? std::sqrt(recorder.sum_sq / r.motion_cycles) : 0;
     r.max_ik_error_m = ctl.max_ik_error_m();
     r.overload = ctl.overload();
     // back at stance: the tip from the encoders (as RunTrial scores it) and the true tip site
-    auto q = sim.JointPositions();
-    kinematics::LegVector lq;
-    for (int j = 0; j < kJointsPerLeg; ++j) lq[j] = q[JointIndex(r.leg, j)];
     const Eigen::Vector3d stance_tip = stance.stance_tips()[r.leg];
-    r.leg_to_stance_encoders_m = (kin_.leg(r.leg).TipPose(lq).translation() - stance_tip).norm();
-    {
-      const TorsoPose tp = TorsoOf(sim);
-      Eigen::Vector3d site(sim.data()->site_xpos + 3 * sim.robot().tip_site[r.leg]);
-      r.leg_to_stance_site_m = (tp.q.conjugate() * (site - tp.p) - stance_tip).norm();
-    }
-    stand(1.0);  // stand a while after, as a trial does before scoring
-    const TorsoPose end = TorsoOf(sim);
-    r.torso_z_end = end.p.z();
-    r.fell = r.max_tilt_deg > 30.0 || end.p.z() < 0.5 * start.p.z();
+    const JointArray q = sim.JointPositions();
+    r.leg_to_stance_encoders_m =
+        (kin_.leg(r.leg).TipPose(kinematics::LegSlice(q, r.leg)).translation() - stance_tip).norm();
+    r.leg_to_stance_site_m = (sim.TipInTorso(r.leg) - stance_tip).norm();
+    loop.Stand(1.0);  // stand a while after, as a trial does before scoring
+    const sim::TorsoPose end = sim.Torso();
+    r.torso_z_end = end.position.z();
+    r.max_tilt_deg = loop.max_tilt_deg();
+    r.fell = r.max_tilt_deg > 30.0 || end.position.z() < 0.5 * start.position.z();
     r.any_shutdown = sim.servos().any_shutdown();
     for (int k = 0; k < kJoints; ++k) {
       if (sim.servos().shutdown(k)) r.shutdown_joints.push_back(k);
       if (LegOf(k) == r.leg) r.peak_abs_effort_leg = std::max(r.peak_abs_effort_leg,
-                                                           sim.servos().peak_abs_effort(k));
+                                                              sim.servos().peak_abs_effort(k));
     }
-    r.warnings = sim.Warnings();
     return r;
   }
 
@@ -253,7 +201,6 @@ class Legipulation : public ::testing::Test {
     std::fflush(stdout);
   }
 
-  bool diag_ = std::getenv("LEGI_DIAG") != nullptr;
   sim::ModelFiles files_;
   scenario::ServoConfig servo_;
   kinematics::RobotKinematics kin_;
@@ -271,7 +218,7 @@ TEST_F(Legipulation, PushAsideWithNoObjectTracksWithinFiveAndAHalfMillimetres) {
     Outcome r = Manipulate(*sim, leg, control::ManipulationParams());
     Report(leg, r);
     if (std::string(leg) == "auto") {
-      EXPECT_EQ(r.leg, legipulation::kLegAL);
+      EXPECT_EQ(r.leg, kLegAL);
     }
     EXPECT_GT(r.motion_cycles, 100) << "the motion phase ran";
     EXPECT_LT(r.motion_max_m, 0.0055) << "max tip error over the motion phase (m)";
@@ -281,7 +228,6 @@ TEST_F(Legipulation, PushAsideWithNoObjectTracksWithinFiveAndAHalfMillimetres) {
     EXPECT_FALSE(r.any_shutdown);
     EXPECT_FALSE(r.fell);
     EXPECT_LT(r.leg_to_stance_encoders_m, 0.02);
-    EXPECT_EQ(r.warnings, "");
   }
 }
 
@@ -300,9 +246,9 @@ TEST_F(Legipulation, PushingAFixedWallTripsOverloadAndReturnsToStance) {
   Outcome r = Manipulate(*sim, "auto", params);
   Report("wall", r);
   ASSERT_TRUE(r.overload.has_value()) << "pushing a fixed wall did not trip the detector";
-  EXPECT_EQ(r.overload->joint / 5, r.leg) << "tripped on the manipulating leg";
+  EXPECT_EQ(LegOf(r.overload->joint), r.leg) << "tripped on the manipulating leg";
   EXPECT_GE(std::abs(r.overload->effort), r.overload->threshold);
-  EXPECT_EQ(r.overload->threshold, params.overload_threshold[r.overload->joint % 5]);
+  EXPECT_EQ(r.overload->threshold, params.overload_threshold[JointType(r.overload->joint)]);
   EXPECT_GT(r.overload->time_s, r.t_motion_start) << "during the motion";
   EXPECT_FALSE(r.any_shutdown) << "shut down: " << (r.shutdown_joints.empty()
                                                          ? std::string()
@@ -311,7 +257,6 @@ TEST_F(Legipulation, PushingAFixedWallTripsOverloadAndReturnsToStance) {
   EXPECT_LT(r.leg_to_stance_encoders_m, 0.02) << "leg back at its stance tip (encoders, m)";
   EXPECT_LT(r.leg_to_stance_site_m, 0.02) << "leg back at its stance tip (true site, m)";
   EXPECT_FALSE(r.fell) << "tilt " << r.max_tilt_deg << " deg";
-  EXPECT_EQ(r.warnings, "");
 }
 
 // 3. Per-joint thresholds: in free air, one joint's threshold set below what that joint reads
@@ -349,7 +294,7 @@ TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
     // the first motion cycle with any watched reading at or over its threshold is the event
     double first = -1;
     for (const auto& [t, e] : r.motion_readings) {
-      for (int jj = 0; jj < 5 && first < 0; ++jj) {
+      for (int jj = 0; jj < kJointsPerLeg && first < 0; ++jj) {
         if (std::abs(e[JointIndex(leg, jj)]) >= params.overload_threshold[jj]) first = t;
       }
       if (first >= 0) break;
@@ -366,18 +311,18 @@ TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
 TEST(ChooseLegs, TheObstaclesSideThenTheOtherFrontLegWhenOneIsOut) {
   auto behaviours = scenario::LoadBehaviours(test::Source("models/behaviours.yaml"));
   const auto& push = behaviours.at("push_aside");
-  const int al = 5, ar = 0;
+  const int al = kLegAL, ar = kLegAR;
   legipulation::ObstacleView right = BoxView(-0.2), left = BoxView(-0.2);
   left.center_m.y() = 0.03;  // the box's centre left of the middle
   EXPECT_EQ(legipulation::ChooseLegs("auto", push, right), std::vector<int>{al});
   EXPECT_EQ(legipulation::ChooseLegs("auto", push, left), std::vector<int>{ar});
-  std::array<bool, 6> al_out{};
+  PerLeg<bool> al_out{};
   al_out[al] = true;
   EXPECT_EQ(legipulation::ChooseLegs("auto", push, right, al_out), std::vector<int>{ar});
   EXPECT_EQ(legipulation::ChooseLegs("auto", push, left, al_out), std::vector<int>{ar});
   EXPECT_TRUE(legipulation::ChooseLegs("AL", push, right, al_out).empty());
   EXPECT_TRUE(legipulation::ChooseLegs("both", push, right, al_out).empty());
-  std::array<bool, 6> both_out = al_out;
+  PerLeg<bool> both_out = al_out;
   both_out[ar] = true;
   EXPECT_TRUE(legipulation::ChooseLegs("auto", push, right, both_out).empty());
 }
@@ -385,22 +330,22 @@ TEST(ChooseLegs, TheObstaclesSideThenTheOtherFrontLegWhenOneIsOut) {
 TEST(OverloadMonitor, PerJointThresholdsOnWatchedLegsOnly) {
   legipulation::OverloadMonitor m({3200, 1000, 3200, 3200, 3200});
   JointArray e{};
-  EXPECT_FALSE(m.Check(0.1, e, {5}));
-  e[5 * 5 + 1] = -999;  // AL coxat, under its own threshold
-  e[5 * 5 + 0] = 3199;  // AL coxa, under 3200
-  EXPECT_FALSE(m.Check(0.2, e, {5}));
-  e[5 * 5 + 1] = -1000;  // at the threshold counts
-  auto ev = m.Check(0.3, e, {5});
+  EXPECT_FALSE(m.Check(0.1, e, {kLegAL}));
+  e[JointIndex(kLegAL, 1)] = -999;  // AL coxat, under its own threshold
+  e[JointIndex(kLegAL, 0)] = 3199;  // AL coxa, under 3200
+  EXPECT_FALSE(m.Check(0.2, e, {kLegAL}));
+  e[JointIndex(kLegAL, 1)] = -1000;  // at the threshold counts
+  auto ev = m.Check(0.3, e, {kLegAL});
   ASSERT_TRUE(ev);
-  EXPECT_EQ(ev->joint, 26);
+  EXPECT_EQ(ev->joint, JointIndex(kLegAL, 1));
   EXPECT_EQ(ev->effort, -1000);
   EXPECT_EQ(ev->threshold, 1000);
   EXPECT_EQ(ev->time_s, 0.3);
   // the same reading on a leg that is not watched is ignored
   JointArray other{};
-  other[0 * 5 + 1] = 5000;
-  EXPECT_FALSE(m.Check(0.4, other, {5}));
-  EXPECT_TRUE(m.Check(0.4, other, {0}));
+  other[JointIndex(kLegAR, 1)] = 5000;
+  EXPECT_FALSE(m.Check(0.4, other, {kLegAL}));
+  EXPECT_TRUE(m.Check(0.4, other, {kLegAR}));
 }
 
 }  // namespace

@@ -87,8 +87,8 @@ TEST_P(Standing, SixLegsTenSeconds) {
 }
 
 TEST_P(Standing, FiveLegsWithAFrontLegLifted) {
-  for (int lifted : {5, 0}) {  // AL, then AR
-    SCOPED_TRACE(lifted == 5 ? "AL lifted" : "AR lifted");
+  for (int lifted : {kLegAL, kLegAR}) {
+    SCOPED_TRACE(lifted == kLegAL ? "AL lifted" : "AR lifted");
     SetUp();
     control::StanceController ctl(kin_, stance_);
     const auto tips = ctl.stance_tips();
@@ -96,12 +96,16 @@ TEST_P(Standing, FiveLegsWithAFrontLegLifted) {
     // the torso moves away from the lifted leg: behind it and to the other side
     EXPECT_LT(shift.x(), 0);
     EXPECT_LT(shift.y() * tips[lifted].y(), 0);
+    // the lifted tip: 10 cm up and 3 cm towards its mount
+    const Eigen::Vector3d mount = kin_.leg(lifted).mount().translation();
+    Eigen::Vector3d lift(0, 0, 0.10);
+    lift.head<2>() = 0.03 * (mount.head<2>() - tips[lifted].head<2>()).normalized();
     legi::JointArray last = stance_;
     auto goals = [&](double t) {
       double a = control::SmoothStep((t - 1.0) / 1.0);  // shift over 1 s
       double b = control::SmoothStep((t - 2.0) / 1.0);  // then lift over 1 s
       auto target = tips;
-      target[lifted] = tips[lifted] + b * (ctl.LiftedTip(lifted) - tips[lifted]);
+      target[lifted] = tips[lifted] + b * lift;
       last = ctl.Goals(a * shift, target, last);
       return last;
     };

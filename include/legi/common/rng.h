@@ -31,6 +31,23 @@ class Rng {
 
   double Normal(double mean, double sd) { return mean + sd * Normal(); }
 
+  // uniform integer in [0, n), n > 0: Lemire's multiply-and-reject on the 64-bit engine, the
+  // method libstdc++'s std::uniform_int_distribution uses for a 64-bit engine, written out so
+  // that the sequence does not depend on the standard library (libc++'s differs)
+  uint64_t UniformInt(uint64_t n) {
+    __extension__ using U128 = unsigned __int128;
+    U128 product = static_cast<U128>(engine_()) * n;
+    uint64_t low = static_cast<uint64_t>(product);
+    if (low < n) {
+      const uint64_t threshold = (0 - n) % n;
+      while (low < threshold) {
+        product = static_cast<U128>(engine_()) * n;
+        low = static_cast<uint64_t>(product);
+      }
+    }
+    return static_cast<uint64_t>(product >> 64);
+  }
+
   // derive an independent stream (for example one per servo) from this one's seed and a salt
   static uint64_t Mix(uint64_t seed, uint64_t salt) {
     // splitmix64 finaliser
@@ -42,6 +59,17 @@ class Rng {
 
  private:
   std::mt19937_64 engine_;
+};
+
+// Every random stream of one trial, derived from the trial's seed (the scenario's seed plus the
+// trial index, or `run --seed`) in this one place, each with its own salt, so that one stream
+// does not move when another draws more or less. A component derives its own sub-streams from
+// the seed it is given (the camera one per frame, the servos one for faults).
+struct TrialSeeds {
+  uint64_t trial = 0;
+  uint64_t world() const { return Rng::Mix(trial, 1); }        // placement and friction draws
+  uint64_t camera() const { return Rng::Mix(trial, 2); }       // depth noise, frame faults
+  uint64_t servos() const { return Rng::Mix(trial, 0x5e2f0); }  // reading noise, lost packets
 };
 
 }  // namespace legi

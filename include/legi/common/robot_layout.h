@@ -24,9 +24,9 @@ inline constexpr std::array<const char*, kLegs> kLegNames = {"AR", "BR", "CR", "
 inline constexpr std::array<const char*, kJointsPerLeg> kJointTypeNames = {
     "coxa", "coxat", "femur", "tibia", "tarsus"};
 
-// the legs at the front, which manipulate (left, right)
-inline constexpr int kFrontLeft = 5;   // AL
-inline constexpr int kFrontRight = 0;  // AR
+// the front legs, which manipulate
+inline constexpr int kLegAR = 0;  // right front
+inline constexpr int kLegAL = 5;  // left front
 
 constexpr int LegOf(int joint) { return joint / kJointsPerLeg; }
 constexpr int JointType(int joint) { return joint % kJointsPerLeg; }

@@ -14,15 +14,12 @@
 
 namespace legi::control {
 
-
 struct StanceParams {
   // 0..1: how far towards the centroid of the support polygon the torso moves. Half way keeps
   // the centre of mass 12 cm inside the five-leg polygon (9.7 cm unshifted) without taking
   // the manipulating leg's mount away from the obstacle.
   double support_margin_frac = 0.5;
   double max_shift_m = 0.06;         // metre: cap on the torso shift
-  double lift_height_m = 0.10;       // metre: a lifted tip rises this far above its stance
-  double lift_inward_m = 0.03;       // metre: and moves this far towards its mount
   // the tracking IK's posture task: each leg is pulled towards its stance configuration inside
   // what the tip position and the tarsus direction leave free, so that a leg that was pushed
   // somewhere and brought back returns on the branch it left on (gain 0: no posture task)
@@ -41,9 +38,6 @@ class StanceController {
   // torso shift (body frame x, y) that moves the centre of the torso over the centroid of the
   // support polygon left when `lifted_leg` is off the ground (capped by max_shift_m)
   Eigen::Vector2d SupportShift(int lifted_leg) const;
-
-  // where a lifted leg's tip goes (body frame at stance)
-  Eigen::Vector3d LiftedTip(int leg) const;
 
   // joint goals with the torso shifted by `shift` (body frame, metre) and each leg's tip at
   // `tips[leg]` (stance frame: body frame before the shift). Tracking IK from `seed` (the

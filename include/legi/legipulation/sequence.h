@@ -15,9 +15,6 @@
 
 namespace legi::legipulation {
 
-constexpr int kLegAR = 0;  // right front leg, OpenSHC index
-constexpr int kLegAL = 5;  // left front leg
-
 // The obstacle as perception reports it (body frame, metre).
 struct ObstacleView {
   std::array<Eigen::Vector3d, 5> key_points_m;  // the paper's Figure 4, in its order

@@ -96,8 +96,9 @@ class Simulation {
   ServoBank& servos() { return servos_; }
   const ServoBank& servos() const { return servos_; }
 
-  // back to the stance keyframe, servo goals at stance, noise seeded
-  void Reset(uint64_t seed);
+  // back to the stance keyframe, servo goals at stance, the servos' noise seeded with
+  // servo_seed (a trial's: TrialSeeds::servos())
+  void Reset(uint64_t servo_seed);
 
   // one physics step with the servos in the loop
   void Step();
