@@ -133,73 +133,107 @@ ControlOutput ManipulationController::Tick(double t, const JointArray& positions
 }
 
 ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
-  const JointArray& positions = bus.positions;
-  const JointArray& efforts = bus.efforts;
-  ControlOutput out;
   // the bus: cycles without a status packet, per servo
   for (int k = 0; k < kJoints; ++k) silent_cycles_[k] = bus.fresh[k] ? 0 : silent_cycles_[k] + 1;
   if (last_t_ < 0) known_errors_ = bus.hardware_error;
+  const double dt = last_t_ >= 0 ? t - last_t_ : 0;
+  UpdateTrim(bus, dt);
+  bool aborted = CheckOverload(t, bus);
+  const double feed = Feed(bus.efforts);
+  aborted = CheckFault(t, bus) || aborted;
+  AdvancePhase(t, bus.positions);
+
+  // advance the legs' clock by dt, or less when a goal would move too fast
+  ControlOutput out;
+  const double now = t - phase_start_;
+  double err = 0;
+  double step = dt * feed;
+  out.goals = GoalsAt(clock_ + step, now, &out, &err);
+  for (int i = 0; i < 4 && dt > 0 && FastestGoal(out.goals, bus, dt) > params_.max_joint_speed_radps;
+       ++i) {
+    step = std::max(0.1 * dt, step * 0.95 * params_.max_joint_speed_radps /
+                                  FastestGoal(out.goals, bus, dt));
+    out.goals = GoalsAt(clock_ + step, now, &out, &err);
+  }
+  clock_ += step;
+  LimitGoals(bus, dt, aborted, &out);
+  out.ik_error_m = err;
+  max_ik_error_m_ = std::max(max_ik_error_m_, err);
+  FeedForward(bus, dt, aborted, &out);
+  CapLoad(bus, &out);
+  last_goals_ = out.goals;  // the IK's goals: the next cycle's seed, untrimmed
+  ApplyTrim(now, &out);
+  last_t_ = t;
+  out.phase = phase_;
+  return out;
+}
+
+// the manipulating legs' trim: what the encoders read short of last cycle's goal (which is where
+// the joints should be now), integrated while the legs follow their trajectories, but not while
+// the joint's load is in the caution band (it would wind up against an obstacle)
+void ManipulationController::UpdateTrim(const BusReadings& bus, double dt) {
+  if ((phase_ != Phase::kMotion && phase_ != Phase::kReturn) || dt <= 0 ||
+      params_.trim_time_constant_s <= 0) {
+    return;
+  }
+  for (int leg : legs_) {
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      const int k = JointIndex(leg, j);
+      if (std::abs(bus.efforts[k]) >= params_.caution_frac * params_.overload_threshold[j]) continue;
+      trim_[k] = std::clamp(trim_[k] + dt / params_.trim_time_constant_s *
+                                           (last_goals_[k] - bus.positions[k]),
+                            -params_.trim_max_rad, params_.trim_max_rad);
+    }
+  }
+}
+
+// overload: abandon the motion at once, before a servo reaches its shutdown; the supporting legs
+// are watched too
+bool ManipulationController::CheckOverload(double t, const BusReadings& bus) {
+  if (phase_ != Phase::kMotion || overload_) return false;
+  overload_ = monitor_.Check(t, bus.efforts, legs_);
+  if (!overload_) overload_ = support_monitor_.Check(t, bus.efforts, supporting_);
+  if (!overload_) return false;
+  Abandon(t, bus.positions);
+  return true;
+}
+
+// near the threshold the legs' clock slows: the load rises slowly where it would otherwise
+// overshoot the threshold by what a late reading lets through
+double ManipulationController::Feed(const JointArray& efforts) const {
+  if (phase_ != Phase::kMotion || params_.caution_frac >= 1) return 1.0;
+  const double ratio = std::max(monitor_.LoadRatio(efforts, legs_),
+                                support_monitor_.LoadRatio(efforts, supporting_));
+  const double left = std::clamp((1.0 - ratio) / (1.0 - params_.caution_frac), 0.0, 1.0);
+  return std::max(params_.min_feed, left * left);
+}
+
+// a servo fault while a leg is in the air: abandon the motion and go back, as on overload
+bool ManipulationController::CheckFault(double t, const BusReadings& bus) {
+  if (phase_ != Phase::kMotion || overload_ || fault_) return false;
   auto manipulating = [&](int k) {
     return std::find(legs_.begin(), legs_.end(), LegOf(k)) != legs_.end();
   };
-  const double dt = last_t_ >= 0 ? t - last_t_ : 0;
-  const auto& threshold = params_.overload_threshold;
-  // the manipulating legs' trim: what the encoders read short of last cycle's goal (which is
-  // where the joints should be now), integrated while the legs follow their trajectories, but
-  // not while the joint's load is in the caution band (it would wind up against an obstacle)
-  if ((phase_ == Phase::kMotion || phase_ == Phase::kReturn) && dt > 0 &&
-      params_.trim_time_constant_s > 0) {
-    for (int leg : legs_) {
-      for (int j = 0; j < kJointsPerLeg; ++j) {
-        const int k = JointIndex(leg, j);
-        if (std::abs(efforts[k]) >= params_.caution_frac * threshold[j]) continue;
-        trim_[k] = std::clamp(trim_[k] + dt / params_.trim_time_constant_s *
-                                             (last_goals_[k] - positions[k]),
-                              -params_.trim_max_rad, params_.trim_max_rad);
-      }
+  for (int k = 0; k < kJoints && !fault_; ++k) {
+    if (bus.hardware_error[k] && !known_errors_[k]) {
+      fault_ = FaultEvent{t, k, "hardware error (torque off)"};
+    } else if (manipulating(k) && silent_cycles_[k] > params_.max_silent_cycles) {
+      fault_ = FaultEvent{t, k, "no status packet for " + std::to_string(silent_cycles_[k]) +
+                                    " bus cycles"};
     }
   }
-  // overload: abandon the motion at once, before a servo reaches its shutdown; the supporting
-  // legs are watched too
-  bool aborted = false;
-  if (phase_ == Phase::kMotion && !overload_) {
-    overload_ = monitor_.Check(t, efforts, legs_);
-    if (!overload_) overload_ = support_monitor_.Check(t, efforts, supporting_);
-    if (overload_) {
-      Abandon(t, positions);
-      aborted = true;
-    }
-  }
-  // near the threshold the legs' clock slows: the load rises slowly where it would otherwise
-  // overshoot the threshold by what a late reading lets through
-  double feed = 1.0;
-  if (phase_ == Phase::kMotion && params_.caution_frac < 1) {
-    const double ratio = std::max(monitor_.LoadRatio(efforts, legs_),
-                                  support_monitor_.LoadRatio(efforts, supporting_));
-    const double left = std::clamp((1.0 - ratio) / (1.0 - params_.caution_frac), 0.0, 1.0);
-    feed = std::max(params_.min_feed, left * left);
-  }
+  if (!fault_) return false;
+  Abandon(t, bus.positions);
+  return true;
+}
+
+// phase transitions: the shifts by wall time, the legs' motions by their own clock
+void ManipulationController::AdvancePhase(double t, const JointArray& positions) {
   auto enter = [&](Phase p) {
     phase_ = p;
     phase_start_ = t;
     clock_ = 0;
   };
-  // a servo fault while a leg is in the air: abandon the motion and go back, as on overload
-  if (phase_ == Phase::kMotion && !overload_ && !fault_) {
-    for (int k = 0; k < kJoints && !fault_; ++k) {
-      if (bus.hardware_error[k] && !known_errors_[k]) {
-        fault_ = FaultEvent{t, k, "hardware error (torque off)"};
-      } else if (manipulating(k) && silent_cycles_[k] > params_.max_silent_cycles) {
-        fault_ = FaultEvent{t, k, "no status packet for " + std::to_string(silent_cycles_[k]) +
-                                      " bus cycles"};
-      }
-    }
-    if (fault_) {
-      Abandon(t, positions);
-      aborted = true;
-    }
-  }
-  // phase transitions: the shifts by wall time, the legs' motions by their own clock
   auto longest = [](const auto& trajectories, auto duration) {
     double m = 0;
     for (const auto& x : trajectories) m = std::max(m, duration(x));
@@ -212,9 +246,8 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
     // the encoders put it: a loaded stance leg sits a few millimetres off its goal
     std::vector<Eigen::Vector3d> starts;
     for (int leg : legs_) {
-      kinematics::LegVector q;
-      for (int j = 0; j < kJointsPerLeg; ++j) q[j] = positions[JointIndex(leg, j)];
-      starts.push_back(stance_.kinematics().leg(leg).TipPose(q).translation());
+      starts.push_back(stance_.kinematics().leg(leg).TipPose(kinematics::LegSlice(positions, leg))
+                           .translation());
     }
     BuildPlans(starts);
   } else if (phase_ == Phase::kMotion &&
@@ -226,71 +259,63 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   } else if (phase_ == Phase::kUnshift && tau >= params_.unshift_s) {
     enter(Phase::kDone);
   }
+}
 
-  // the goals for the legs' clock at `c` (and the torso shift of this cycle)
-  const double now = t - phase_start_;
-  Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
-  std::string segment;
-  auto goals_at = [&](double c, std::vector<std::pair<int, Eigen::Vector3d>>* desired,
-                      double* err) {
-    segment.clear();
-    PerLeg<Eigen::Vector3d> tips = stance_.stance_tips();
-    Eigen::Vector2d shift = shift_;
-    desired->clear();
-    switch (phase_) {
-      case Phase::kShift: shift = SmoothStep(now / params_.shift_s) * shift_; break;
-      case Phase::kMotion:
-        for (const auto& p : plans_) {
-          trajectory::TipSample ts = p.trajectory.Sample(c);
-          if (desired->empty()) segment = p.trajectory.segments()[ts.segment].name;
-          Eigen::Vector3d d = ts.position;
-          desired->emplace_back(p.leg, d);
-          tips[p.leg] = d + s3;
-        }
-        break;
-      case Phase::kReturn:
-        for (size_t i = 0; i < legs_.size(); ++i) {
-          trajectory::TipSample ts = returns_[i].Sample(c);
-          if (desired->empty()) segment = returns_[i].segments()[ts.segment].name;
-          Eigen::Vector3d d = ts.position;
-          desired->emplace_back(legs_[i], d);
-          tips[legs_[i]] = d + s3;
-        }
-        break;
-      case Phase::kUnshift: shift = (1.0 - SmoothStep(now / params_.unshift_s)) * shift_; break;
-      case Phase::kDone: shift = Eigen::Vector2d::Zero(); break;
-    }
-    return Solve(shift, tips, err);
+// the goals for the legs' clock at `c`, `now` seconds into the phase (with the torso shift of
+// this cycle); out gets the desired tips and the first leg's segment
+JointArray ManipulationController::GoalsAt(double c, double now, ControlOutput* out,
+                                           double* err) {
+  const Eigen::Vector3d s3(shift_.x(), shift_.y(), 0);
+  out->segment.clear();
+  out->desired_tips.clear();
+  PerLeg<Eigen::Vector3d> tips = stance_.stance_tips();
+  Eigen::Vector2d shift = shift_;
+  auto follow = [&](int leg, const trajectory::Trajectory& trajectory) {
+    const trajectory::TipSample ts = trajectory.Sample(c);
+    if (out->desired_tips.empty()) out->segment = trajectory.segments()[ts.segment].name;
+    out->desired_tips.emplace_back(leg, ts.position);
+    tips[leg] = ts.position + s3;
   };
-  auto fastest = [&](const JointArray& g) {
-    double m = 0;
-    for (int k = 0; k < kJoints; ++k) {
-      if (!bus.hardware_error[k]) m = std::max(m, std::abs(g[k] - last_goals_[k]));
-    }
-    return dt > 0 ? m / dt : 0.0;
-  };
-
-  // advance the legs' clock by dt, or less when a goal would move too fast
-  double err = 0;
-  double step = dt * feed;
-  out.goals = goals_at(clock_ + step, &out.desired_tips, &err);
-  for (int i = 0; i < 4 && dt > 0 && fastest(out.goals) > params_.max_joint_speed_radps; ++i) {
-    step = std::max(0.1 * dt, step * 0.95 * params_.max_joint_speed_radps / fastest(out.goals));
-    out.goals = goals_at(clock_ + step, &out.desired_tips, &err);
+  switch (phase_) {
+    case Phase::kShift: shift = SmoothStep(now / params_.shift_s) * shift_; break;
+    case Phase::kMotion:
+      for (const auto& p : plans_) follow(p.leg, p.trajectory);
+      break;
+    case Phase::kReturn:
+      for (size_t i = 0; i < legs_.size(); ++i) follow(legs_[i], returns_[i]);
+      break;
+    case Phase::kUnshift: shift = (1.0 - SmoothStep(now / params_.unshift_s)) * shift_; break;
+    case Phase::kDone: shift = Eigen::Vector2d::Zero(); break;
   }
-  clock_ += step;
+  return Solve(shift, tips, err);
+}
+
+// the fastest any goal would move from last cycle's, radian per second (torque-off servos aside)
+double ManipulationController::FastestGoal(const JointArray& g, const BusReadings& bus,
+                                           double dt) const {
+  double m = 0;
+  for (int k = 0; k < kJoints; ++k) {
+    if (!bus.hardware_error[k]) m = std::max(m, std::abs(g[k] - last_goals_[k]));
+  }
+  return dt > 0 ? m / dt : 0.0;
+}
+
+void ManipulationController::LimitGoals(const BusReadings& bus, double dt, bool aborted,
+                                        ControlOutput* out) {
   // the cycle of an abort holds the manipulating legs where they are (the return's first IK
   // answer may sit elsewhere on the leg's self-motion: a step there, against a loaded leg, is a
   // load spike); the return's goals leave from there, limited in speed and acceleration
   if (aborted) {
     for (int leg : legs_) {
-      for (int j = 0; j < kJointsPerLeg; ++j) out.goals[JointIndex(leg, j)] = positions[JointIndex(leg, j)];
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        out->goals[JointIndex(leg, j)] = bus.positions[JointIndex(leg, j)];
+      }
     }
   }
   // a servo with torque off follows nothing: its goal (and the next cycle's IK seed) is where
   // it is, so that the IK works with the joint as it hangs
   for (int k = 0; k < kJoints; ++k) {
-    if (bus.hardware_error[k]) out.goals[k] = last_goals_[k] = positions[k];
+    if (bus.hardware_error[k]) out->goals[k] = last_goals_[k] = bus.positions[k];
   }
   // what the slower clock could not bring within the limit (an IK still converging) is rate
   // limited, as a servo's profile velocity would, and its change of speed too, as a servo's
@@ -299,58 +324,65 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   for (int k = 0; k < kJoints && dt > 0 && !aborted; ++k) {
     const double dv = params_.max_joint_accel_radps2 * dt;
     const double v_max = params_.max_joint_speed_radps;
-    const double v = std::clamp((out.goals[k] - last_goals_[k]) / dt,
+    const double v = std::clamp((out->goals[k] - last_goals_[k]) / dt,
                                 std::max(-v_max, goal_speed_[k] - dv),
                                 std::min(v_max, goal_speed_[k] + dv));
-    out.goals[k] = last_goals_[k] + v * dt;
+    out->goals[k] = last_goals_[k] + v * dt;
   }
-  out.ik_error_m = err;
-  max_ik_error_m_ = std::max(max_ik_error_m_, err);
-  // the goals' velocity, low passed so that an IK that hesitates between ticks does not turn
-  // into torque spikes through the servos' feedforward
+}
+
+// the goals' velocity, low passed so that an IK that hesitates between ticks does not turn into
+// torque spikes through the servos' feedforward
+void ManipulationController::FeedForward(const BusReadings& bus, double dt, bool aborted,
+                                         ControlOutput* out) {
   const double alpha = dt > 0 ? dt / (dt + params_.feedforward_time_constant_s) : 0.0;
   for (int k = 0; k < kJoints; ++k) {
-    double v = dt > 0 && !aborted ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
+    double v = dt > 0 && !aborted ? (out->goals[k] - last_goals_[k]) / dt : 0.0;
     goal_speed_[k] = bus.hardware_error[k] ? 0.0 : v;  // the acceleration limit's next reference
     ff_velocity_[k] += alpha * (v - ff_velocity_[k]);
-    out.goal_velocity[k] = ff_velocity_[k];
+    out->goal_velocity[k] = ff_velocity_[k];
   }
-  // the load cap, at stall: position error (with the trim) first, then the fed-forward velocity
-  if (params_.servo.stall_torque_nm > 0 && params_.servo.kp_nm_per_rad > 0 &&
-      (phase_ == Phase::kMotion || phase_ == Phase::kReturn)) {
-    for (int leg : legs_) {
-      for (int j = 0; j < kJointsPerLeg; ++j) {
-        const scenario::ServoConfig& sv = joint_servo_[j];
-        const double nm_per_radps =
-            sv.stall_torque_nm * sv.velocity_feedforward / sv.no_load_speed_rad_s;
-        const int k = JointIndex(leg, j);
-        if (bus.hardware_error[k]) continue;
-        const double cap = params_.stall_cap_frac * sv.TorqueFromEffort(threshold[j]);
-        const double reach = cap / sv.kp_nm_per_rad;
-        out.goals[k] = std::clamp(out.goals[k], positions[k] - reach - trim_[k],
-                                  positions[k] + reach - trim_[k]);
-        const double p = sv.kp_nm_per_rad * (out.goals[k] + trim_[k] - positions[k]);
-        if (nm_per_radps > 0) {
-          out.goal_velocity[k] = std::clamp(out.goal_velocity[k], (-cap - p) / nm_per_radps,
-                                            (cap - p) / nm_per_radps);
-        }
+}
+
+// the load cap, at stall: position error (with the trim) first, then the fed-forward velocity
+void ManipulationController::CapLoad(const BusReadings& bus, ControlOutput* out) const {
+  if (params_.servo.stall_torque_nm <= 0 || params_.servo.kp_nm_per_rad <= 0 ||
+      (phase_ != Phase::kMotion && phase_ != Phase::kReturn)) {
+    return;
+  }
+  for (int leg : legs_) {
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      const scenario::ServoConfig& sv = joint_servo_[j];
+      const double nm_per_radps =
+          sv.stall_torque_nm * sv.velocity_feedforward / sv.no_load_speed_rad_s;
+      const int k = JointIndex(leg, j);
+      if (bus.hardware_error[k]) continue;
+      const double cap = params_.stall_cap_frac * sv.TorqueFromEffort(params_.overload_threshold[j]);
+      const double reach = cap / sv.kp_nm_per_rad;
+      const double q = bus.positions[k];
+      out->goals[k] = std::clamp(out->goals[k], q - reach - trim_[k], q + reach - trim_[k]);
+      const double p = sv.kp_nm_per_rad * (out->goals[k] + trim_[k] - q);
+      if (nm_per_radps > 0) {
+        out->goal_velocity[k] = std::clamp(out->goal_velocity[k], (-cap - p) / nm_per_radps,
+                                           (cap - p) / nm_per_radps);
       }
     }
   }
-  last_goals_ = out.goals;  // the IK's goals: the next cycle's seed, untrimmed
-  // the trim fades out over the torso's unshift (the leg is back on the ground)
+}
+
+// the trim on the goals sent; it fades out over the torso's unshift (the leg is back on the
+// ground)
+void ManipulationController::ApplyTrim(double now, ControlOutput* out) const {
   if (phase_ == Phase::kUnshift || phase_ == Phase::kDone) {
     const double fade = phase_ == Phase::kDone ? 0.0 : 1.0 - SmoothStep(now / params_.unshift_s);
     for (int leg : legs_) {
-      for (int j = 0; j < kJointsPerLeg; ++j) out.goals[JointIndex(leg, j)] += fade * trim_[JointIndex(leg, j)];
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        out->goals[JointIndex(leg, j)] += fade * trim_[JointIndex(leg, j)];
+      }
     }
   } else {
-    for (int k = 0; k < kJoints; ++k) out.goals[k] += trim_[k];
+    for (int k = 0; k < kJoints; ++k) out->goals[k] += trim_[k];
   }
-  last_t_ = t;
-  out.phase = phase_;
-  out.segment = segment;
-  return out;
 }
 
 }  // namespace legi::control

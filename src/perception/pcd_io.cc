@@ -74,133 +74,138 @@ std::vector<std::string> Words(const std::string& line) {
   return out;
 }
 
-PcdHeader ReadPcdHeader(const std::string& path) {
-  // the file's size and its first bytes, where the header must be
-  std::error_code ec;
-  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
-  std::ifstream in(path, std::ios::binary);
-  if (ec || !in) throw InputError(path, "", "cannot be opened");
-  std::string head(static_cast<size_t>(std::min<uint64_t>(file_bytes, kMaxHeaderBytes + 8)), '\0');
-  if (!in.read(head.data(), static_cast<std::streamsize>(head.size()))) {
-    throw InputError(path, "", "cannot be read");
-  }
-  auto fail = [&](const std::string& key, const std::string& what) {
-    throw InputError(path, key, what);
-  };
+[[noreturn]] void Fail(const std::string& path, const std::string& key, const std::string& what) {
+  throw InputError(path, key, what);
+}
 
-  // line by line up to DATA
-  PcdHeader h;
-  bool has_width = false, has_height = false, has_points = false, has_data = false;
+// which of the optional keys the header gave
+struct Given {
+  bool width = false, height = false, points = false, data = false;
+};
+
+// one header line's keyword `key` and its values, into h; `where` names the line in errors
+void ReadHeaderValues(const std::string& path, const std::string& where, const std::string& key,
+                      const std::vector<std::string>& values, PcdHeader* h, Given* given) {
+  auto fail = [&](const std::string& what) { Fail(path, where, what); };
+  // FIELDS, then SIZE, TYPE and COUNT with one value per field
+  auto per_field = [&]() {
+    if (h->fields.empty()) fail("comes before FIELDS");
+    if (values.size() != h->fields.size()) {
+      fail(std::to_string(values.size()) + " values for " + std::to_string(h->fields.size()) +
+           " FIELDS");
+    }
+  };
+  if (key == "FIELDS") {
+    if (values.empty()) fail("names no field");
+    h->fields = values;
+  } else if (key == "SIZE") {
+    per_field();
+    for (const std::string& v : values) {
+      uint64_t size = 0;
+      if (!ParseCount(v, 8, &size) || (size != 1 && size != 2 && size != 4 && size != 8)) {
+        fail("a size is 1, 2, 4 or 8 bytes, got '" + v.substr(0, 20) + "'");
+      }
+      h->sizes.push_back(size);
+    }
+  } else if (key == "TYPE") {
+    per_field();
+    if (h->sizes.empty()) fail("comes before SIZE");
+    for (size_t i = 0; i < values.size(); ++i) {
+      char t = values[i].size() == 1 ? values[i][0] : '?';
+      uint64_t size = h->sizes[i];
+      // what PCL 1.13 reads: I and U of 1, 2 or 4 bytes, F of 4 or 8
+      bool ok = ((t == 'I' || t == 'U') && size <= 4) || (t == 'F' && size >= 4);
+      if (!ok) {
+        fail("field " + h->fields[i].substr(0, 20) + ": no type '" + values[i].substr(0, 20) +
+             "' of " + std::to_string(size) + " bytes (I or U of 1, 2, 4; F of 4, 8)");
+      }
+      h->types.push_back(t);
+    }
+  } else if (key == "COUNT") {
+    per_field();
+    if (h->types.empty()) fail("comes before TYPE");
+    for (const std::string& v : values) {
+      uint64_t count = 0;
+      if (!ParseCount(v, kMaxCount, &count) || count == 0) {
+        fail("a count is a whole number from 1 to " + std::to_string(kMaxCount) + ", got '" +
+             v.substr(0, 20) + "'");
+      }
+      h->counts.push_back(count);
+    }
+  } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
+    uint64_t v = 0;
+    if (values.size() != 1 || !ParseCount(values[0], std::numeric_limits<int32_t>::max(), &v)) {
+      fail("expected one whole number below 2^31");
+    }
+    (key == "WIDTH" ? h->width : key == "HEIGHT" ? h->height : h->points) = v;
+    (key == "WIDTH" ? given->width : key == "HEIGHT" ? given->height : given->points) = true;
+  } else if (key == "VIEWPOINT") {
+    bool numbers = values.size() == 7;
+    for (const std::string& v : values) {
+      char* end = nullptr;
+      double d = std::strtod(v.c_str(), &end);
+      numbers = numbers && end == v.c_str() + v.size() && std::isfinite(d);
+    }
+    if (!numbers) fail("expected 7 numbers (tx ty tz qw qx qy qz)");
+  } else if (key == "DATA") {
+    if (values.size() != 1 ||
+        (values[0] != "ascii" && values[0] != "binary" && values[0] != "binary_compressed")) {
+      fail("expected ascii, binary or binary_compressed");
+    }
+    h->data = values[0];
+    given->data = true;
+  }
+}
+
+// the header's lines up to DATA, from head (the file's first bytes); returns where the data
+// starts
+size_t ReadHeaderLines(const std::string& path, const std::string& head, PcdHeader* h,
+                       Given* given) {
   std::set<std::string> seen;
   size_t at = 0;  // where the next line starts
   int line_no = 0;
-  while (!has_data) {
+  while (!given->data) {
     if (at >= head.size() || at > kMaxHeaderBytes) {
-      fail("", at > kMaxHeaderBytes ? "not a .pcd file (no DATA line in its first MiB)"
-                                    : "not a .pcd file (no DATA line)");
+      Fail(path, "", at > kMaxHeaderBytes ? "not a .pcd file (no DATA line in its first MiB)"
+                                          : "not a .pcd file (no DATA line)");
     }
     size_t end = head.find('\n', at);
     if (end == std::string::npos) end = head.size();
     std::string line = head.substr(at, end - at);
     at = std::min(end + 1, head.size());
     ++line_no;
+    const std::string line_key = "line " + std::to_string(line_no);
 
     // a keyword and its values; empty lines and comments are skipped (as PCL does; a line of
     // only spaces ends PCL's header), other lines are plain text (PCL splits them two ways)
     if (line.empty()) continue;
     std::vector<std::string> tokens = Words(line);
-    if (tokens.empty()) fail("line " + std::to_string(line_no), "a line of only spaces");
+    if (tokens.empty()) Fail(path, line_key, "a line of only spaces");
     if (tokens[0][0] == '#') continue;
     if (std::any_of(line.begin(), line.end(), [](char c) {
           return !(c == ' ' || c == '\t' || c == '\r' || (c >= 0x21 && c <= 0x7e));
         })) {
-      fail("line " + std::to_string(line_no), "control or non-ASCII characters in the header");
+      Fail(path, line_key, "control or non-ASCII characters in the header");
     }
     std::string key = tokens[0] == "COLUMNS" ? "FIELDS" : tokens[0];
-    std::vector<std::string> values(tokens.begin() + 1, tokens.end());
-    const std::string where = "line " + std::to_string(line_no) + " " + key;
     static const std::set<std::string> kKeys = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT",
                                                 "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
     if (!kKeys.count(key)) {
-      fail("line " + std::to_string(line_no),
+      Fail(path, line_key,
            "not a .pcd header line ('" + (key.size() <= 20 ? key : key.substr(0, 17) + "...") +
                "')");
     }
-    if (!seen.insert(key).second) fail(where, "given twice");
-
-    // FIELDS, then SIZE, TYPE and COUNT with one value per field
-    auto per_field = [&]() {
-      if (h.fields.empty()) fail(where, "comes before FIELDS");
-      if (values.size() != h.fields.size()) {
-        fail(where, std::to_string(values.size()) + " values for " +
-                        std::to_string(h.fields.size()) + " FIELDS");
-      }
-    };
-    if (key == "FIELDS") {
-      if (values.empty()) fail(where, "names no field");
-      h.fields = values;
-    } else if (key == "SIZE") {
-      per_field();
-      for (const std::string& v : values) {
-        uint64_t size = 0;
-        if (!ParseCount(v, 8, &size) || (size != 1 && size != 2 && size != 4 && size != 8)) {
-          fail(where, "a size is 1, 2, 4 or 8 bytes, got '" + v.substr(0, 20) + "'");
-        }
-        h.sizes.push_back(size);
-      }
-    } else if (key == "TYPE") {
-      per_field();
-      if (h.sizes.empty()) fail(where, "comes before SIZE");
-      for (size_t i = 0; i < values.size(); ++i) {
-        char t = values[i].size() == 1 ? values[i][0] : '?';
-        uint64_t size = h.sizes[i];
-        // what PCL 1.13 reads: I and U of 1, 2 or 4 bytes, F of 4 or 8
-        bool ok = ((t == 'I' || t == 'U') && size <= 4) || (t == 'F' && size >= 4);
-        if (!ok) {
-          fail(where, "field " + h.fields[i].substr(0, 20) + ": no type '" +
-                          values[i].substr(0, 20) + "' of " + std::to_string(size) +
-                          " bytes (I or U of 1, 2, 4; F of 4, 8)");
-        }
-        h.types.push_back(t);
-      }
-    } else if (key == "COUNT") {
-      per_field();
-      if (h.types.empty()) fail(where, "comes before TYPE");
-      for (const std::string& v : values) {
-        uint64_t count = 0;
-        if (!ParseCount(v, kMaxCount, &count) || count == 0) {
-          fail(where, "a count is a whole number from 1 to " + std::to_string(kMaxCount) +
-                          ", got '" + v.substr(0, 20) + "'");
-        }
-        h.counts.push_back(count);
-      }
-    } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
-      uint64_t v = 0;
-      if (values.size() != 1 || !ParseCount(values[0], std::numeric_limits<int32_t>::max(), &v)) {
-        fail(where, "expected one whole number below 2^31");
-      }
-      (key == "WIDTH" ? h.width : key == "HEIGHT" ? h.height : h.points) = v;
-      (key == "WIDTH" ? has_width : key == "HEIGHT" ? has_height : has_points) = true;
-    } else if (key == "VIEWPOINT") {
-      bool numbers = values.size() == 7;
-      for (const std::string& v : values) {
-        char* end = nullptr;
-        double d = std::strtod(v.c_str(), &end);
-        numbers = numbers && end == v.c_str() + v.size() && std::isfinite(d);
-      }
-      if (!numbers) fail(where, "expected 7 numbers (tx ty tz qw qx qy qz)");
-    } else if (key == "DATA") {
-      if (values.size() != 1 ||
-          (values[0] != "ascii" && values[0] != "binary" && values[0] != "binary_compressed")) {
-        fail(where, "expected ascii, binary or binary_compressed");
-      }
-      h.data = values[0];
-      has_data = true;
-    }
+    const std::string where = line_key + " " + key;
+    if (!seen.insert(key).second) Fail(path, where, "given twice");
+    ReadHeaderValues(path, where, key, std::vector<std::string>(tokens.begin() + 1, tokens.end()),
+                     h, given);
   }
-  if (at > kMaxHeaderBytes) fail("DATA", "not a .pcd file (a header longer than 1 MiB)");
+  if (at > kMaxHeaderBytes) Fail(path, "DATA", "not a .pcd file (a header longer than 1 MiB)");
+  return at;
+}
 
-  // PCL reads on after DATA while lines look like header lines: the data must not
+// PCL reads on after DATA while lines look like header lines: the data must not
+void CheckNoHeaderAfterData(const std::string& path, const std::string& head, size_t at) {
   for (size_t next = at; next < head.size();) {
     size_t end = std::min(head.find('\n', next), head.size());
     std::string line = head.substr(next, end - next);
@@ -213,74 +218,97 @@ PcdHeader ReadPcdHeader(const std::string& path) {
                                       "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
     for (const char* prefix : kPrefixes) {
       if (first.rfind(prefix, 0) == 0) {
-        fail("DATA", "the data starts with more header lines ('" + first.substr(0, 20) + "')");
+        Fail(path, "DATA", "the data starts with more header lines ('" + first.substr(0, 20) + "')");
       }
     }
     break;
   }
-  if (h.sizes.empty()) fail("SIZE", "missing (required)");
-  if (h.types.empty()) fail("TYPE", "missing (required)");
-  if (h.counts.empty()) h.counts.assign(h.fields.size(), 1);
+}
+
+// the required keys, x y z among the fields, and width x height points (PCL's rules for old
+// headers: no HEIGHT is one row, nor WIDTH either)
+void CheckLayout(const std::string& path, const Given& given, PcdHeader* h) {
+  if (h->sizes.empty()) Fail(path, "SIZE", "missing (required)");
+  if (h->types.empty()) Fail(path, "TYPE", "missing (required)");
+  if (h->counts.empty()) h->counts.assign(h->fields.size(), 1);
   for (const char* axis : {"x", "y", "z"}) {
-    if (std::find(h.fields.begin(), h.fields.end(), axis) == h.fields.end()) {
-      fail(axis, "the .pcd file has no such field");
+    if (std::find(h->fields.begin(), h->fields.end(), axis) == h->fields.end()) {
+      Fail(path, axis, "the .pcd file has no such field");
     }
   }
-  if (!has_points) fail("POINTS", "missing (required)");
-
-  // width x height points (PCL's rules for old headers: no HEIGHT is one row, nor WIDTH either)
-  if (!has_height) h.height = 1;
-  if (!has_width) {
-    if (has_height) fail("WIDTH", "missing, with HEIGHT given");
-    h.width = h.points;
+  if (!given.points) Fail(path, "POINTS", "missing (required)");
+  if (!given.height) h->height = 1;
+  if (!given.width) {
+    if (given.height) Fail(path, "WIDTH", "missing, with HEIGHT given");
+    h->width = h->points;
   }
-  if (h.points == 0) fail("POINTS", "the .pcd file holds no points");
-  if (h.width * h.height != h.points) {
-    fail("POINTS", std::to_string(h.points) + " points, but WIDTH x HEIGHT is " +
-                       std::to_string(h.width) + " x " + std::to_string(h.height));
+  if (h->points == 0) Fail(path, "POINTS", "the .pcd file holds no points");
+  if (h->width * h->height != h->points) {
+    Fail(path, "POINTS", std::to_string(h->points) + " points, but WIDTH x HEIGHT is " +
+                             std::to_string(h->width) + " x " + std::to_string(h->height));
   }
+}
 
-  // the data fits in the file
+// the data fits in the file: `rest` bytes after the header, which ends at head[at]
+void CheckDataFits(const std::string& path, const PcdHeader& h, const std::string& head,
+                   size_t at, uint64_t rest) {
   uint64_t point_bytes = 0;
   for (size_t i = 0; i < h.fields.size(); ++i) point_bytes += h.sizes[i] * h.counts[i];
-  if (point_bytes > kMaxPointBytes) fail("COUNT", "a point of more than 16 MiB");
-  const uint64_t rest = file_bytes - at;  // byte, the data
+  if (point_bytes > kMaxPointBytes) Fail(path, "COUNT", "a point of more than 16 MiB");
   if (h.data == "binary") {
     if (h.points > rest / point_bytes) {
-      fail("DATA", "binary data of " + std::to_string(rest) + " bytes is shorter than " +
-                       std::to_string(h.points) + " points of " + std::to_string(point_bytes) +
-                       " bytes");
+      Fail(path, "DATA", "binary data of " + std::to_string(rest) + " bytes is shorter than " +
+                             std::to_string(h.points) + " points of " +
+                             std::to_string(point_bytes) + " bytes");
     }
   } else if (h.data == "binary_compressed") {
     // the compressed block: its size and the size it decompresses to, then the LZF bytes
     uint32_t sizes[2] = {0, 0};
-    if (rest < sizeof sizes) fail("DATA", "binary_compressed data without its sizes");
+    if (rest < sizeof sizes) Fail(path, "DATA", "binary_compressed data without its sizes");
     std::memcpy(sizes, head.data() + at, sizeof sizes);  // head holds 8 bytes past the header
     const uint64_t packed = sizes[0], unpacked = sizes[1];
     if (packed > rest - sizeof sizes) {
-      fail("DATA", "compressed data of " + std::to_string(packed) + " bytes, but only " +
-                       std::to_string(rest - sizeof sizes) + " in the file");
+      Fail(path, "DATA", "compressed data of " + std::to_string(packed) + " bytes, but only " +
+                             std::to_string(rest - sizeof sizes) + " in the file");
     }
     if (h.points > std::numeric_limits<uint32_t>::max() / point_bytes ||
         unpacked != h.points * point_bytes) {
-      fail("DATA", "compressed data unpacks to " + std::to_string(unpacked) + " bytes, not " +
-                       std::to_string(h.points) + " points of " + std::to_string(point_bytes) +
-                       " bytes");
+      Fail(path, "DATA", "compressed data unpacks to " + std::to_string(unpacked) +
+                             " bytes, not " + std::to_string(h.points) + " points of " +
+                             std::to_string(point_bytes) + " bytes");
     }
     if (unpacked / kMaxLzfRatio > packed) {
-      fail("DATA", "compressed data of " + std::to_string(packed) + " bytes cannot unpack to " +
-                       std::to_string(unpacked));
+      Fail(path, "DATA", "compressed data of " + std::to_string(packed) +
+                             " bytes cannot unpack to " + std::to_string(unpacked));
     }
   } else {
     // ascii: every value takes a character and a separator at least
     uint64_t per_point = 0;
     for (uint64_t c : h.counts) per_point += c;
     if (h.points > (rest + 1) / 2 / per_point) {
-      fail("DATA", "ascii data of " + std::to_string(rest) + " bytes cannot hold " +
-                       std::to_string(h.points) + " points of " + std::to_string(per_point) +
-                       " values");
+      Fail(path, "DATA", "ascii data of " + std::to_string(rest) + " bytes cannot hold " +
+                             std::to_string(h.points) + " points of " +
+                             std::to_string(per_point) + " values");
     }
   }
+}
+
+PcdHeader ReadPcdHeader(const std::string& path) {
+  // the file's size and its first bytes, where the header must be
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  if (ec || !in) Fail(path, "", "cannot be opened");
+  std::string head(static_cast<size_t>(std::min<uint64_t>(file_bytes, kMaxHeaderBytes + 8)), '\0');
+  if (!in.read(head.data(), static_cast<std::streamsize>(head.size()))) {
+    Fail(path, "", "cannot be read");
+  }
+  PcdHeader h;
+  Given given;
+  const size_t at = ReadHeaderLines(path, head, &h, &given);
+  CheckNoHeaderAfterData(path, head, at);
+  CheckLayout(path, given, &h);
+  CheckDataFits(path, h, head, at, file_bytes - at);
   return h;
 }
 

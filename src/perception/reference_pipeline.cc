@@ -85,6 +85,117 @@ Pcl::Ptr ToPcl(const Cloud& c, const PerceptionParams& params) {
   return cloud;
 }
 
+// RANSAC ground plane perpendicular to body z; the voxels above it, or null (logged) when
+// there is no plane or nothing above it
+Pcl::Ptr RemoveGround(const Pcl::Ptr& cropped, const PerceptionParams& p, Detection& d,
+                      StageLog& log) {
+  pcl::ModelCoefficients::Ptr coefficients(new pcl::ModelCoefficients);
+  pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setAxis(Eigen::Vector3f::UnitZ());
+  seg.setEpsAngle(p.ground_max_tilt_rad);
+  seg.setMaxIterations(p.ground_max_iterations);
+  seg.setProbability(p.ground_probability);
+  seg.setDistanceThreshold(p.ground_distance_m);
+  seg.setInputCloud(cropped);
+  seg.segment(*inliers, *coefficients);
+  if (static_cast<int>(inliers->indices.size()) < p.ground_min_points ||
+      coefficients->values.size() != 4) {
+    log.End("ground_ransac", 0, "no plane near level with at least " +
+                                    std::to_string(p.ground_min_points) + " voxels");
+    return nullptr;
+  }
+  Eigen::Vector3d n(coefficients->values[0], coefficients->values[1], coefficients->values[2]);
+  double offset = coefficients->values[3];
+  double scale = (n.z() < 0 ? -1.0 : 1.0) / n.norm();
+  d.ground_found = true;
+  d.ground.normal_up = n * scale;
+  d.ground.offset_m = offset * scale;
+  d.ground_inliers = static_cast<int>(inliers->indices.size());
+  Pcl::Ptr above(new Pcl);
+  pcl::ExtractIndices<pcl::PointXYZ> extract;
+  extract.setInputCloud(cropped);
+  extract.setIndices(inliers);
+  extract.setNegative(true);
+  extract.filter(*above);
+  if (!log.End("ground_ransac", above->size(),
+               "every voxel lies on the ground plane: nothing in front")) {
+    return nullptr;
+  }
+  return above;
+}
+
+// Euclidean clusters of the voxels above the ground, without those too small, too large or too
+// low (each drop counted in d)
+std::vector<pcl::PointIndices> KeepClusters(const Pcl::Ptr& above, const PerceptionParams& p,
+                                            Detection& d) {
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(above);
+  std::vector<pcl::PointIndices> found;
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(p.cluster_tolerance_m);
+  ec.setMinClusterSize(1);  // sizes are checked below, so that every drop is counted
+  ec.setMaxClusterSize(std::numeric_limits<int>::max());
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(above);
+  ec.extract(found);
+  std::vector<pcl::PointIndices> clusters;
+  d.clusters_found = static_cast<int>(found.size());
+  for (pcl::PointIndices& c : found) {
+    int size = static_cast<int>(c.indices.size());
+    double top = -1e300;
+    for (int i : c.indices) {
+      top = std::max(top, d.ground.Height((*above)[i].getVector3fMap().cast<double>()));
+    }
+    if (size < p.cluster_min_points) {
+      ++d.clusters_dropped_small;
+    } else if (size > p.cluster_max_points) {
+      ++d.clusters_dropped_large;
+    } else if (top < p.min_obstacle_height_m) {
+      ++d.clusters_dropped_low;
+    } else {
+      clusters.push_back(std::move(c));
+    }
+  }
+  d.clusters_kept = static_cast<int>(clusters.size());
+  return clusters;
+}
+
+// octree radius searches on the clusters' footprints, from the centre of the workspace outwards:
+// the cluster of the nearest point at the first location that finds any, -1 when none does
+int NearestCluster(const Pcl& above, const std::vector<pcl::PointIndices>& clusters,
+                   const PerceptionParams& p, float leaf, Detection& d) {
+  Pcl::Ptr footprint(new Pcl);
+  std::vector<int> owner;
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    for (int i : clusters[c].indices) {
+      footprint->points.emplace_back(above[i].x, above[i].y, 0.0f);
+      owner.push_back(static_cast<int>(c));
+    }
+  }
+  footprint->width = static_cast<uint32_t>(footprint->points.size());
+  footprint->height = 1;
+  pcl::octree::OctreePointCloudSearch<pcl::PointXYZ> octree(leaf);
+  octree.setInputCloud(footprint);
+  octree.addPointsFromInputCloud();
+  std::vector<Eigen::Vector2d> centres = internal::SearchCentres(p.workspace, p.search_step_m);
+  int chosen = -1;
+  for (size_t k = 0; k < centres.size() && chosen < 0; ++k) {
+    pcl::Indices hits;
+    std::vector<float> d2;
+    pcl::PointXYZ at(static_cast<float>(centres[k].x()), static_cast<float>(centres[k].y()), 0);
+    if (octree.radiusSearch(at, p.search_radius_m, hits, d2) > 0) {
+      size_t nearest = std::min_element(d2.begin(), d2.end()) - d2.begin();
+      chosen = owner[hits[nearest]];
+    }
+    d.searches = static_cast<int>(k + 1);
+  }
+  return chosen;
+}
+
 // fills d through log (which writes into d)
 void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
                const PerceptionParams& p, Detection& d, StageLog& log) {
@@ -124,102 +235,18 @@ void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
   if (!log.End("passthrough", cropped->size(), "no point inside the workspace")) return;
 
   // RANSAC ground plane perpendicular to body z, inliers removed
-  pcl::ModelCoefficients::Ptr coefficients(new pcl::ModelCoefficients);
-  pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
-  seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-  seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setAxis(Eigen::Vector3f::UnitZ());
-  seg.setEpsAngle(p.ground_max_tilt_rad);
-  seg.setMaxIterations(p.ground_max_iterations);
-  seg.setProbability(p.ground_probability);
-  seg.setDistanceThreshold(p.ground_distance_m);
-  seg.setInputCloud(cropped);
-  seg.segment(*inliers, *coefficients);
-  if (static_cast<int>(inliers->indices.size()) < p.ground_min_points ||
-      coefficients->values.size() != 4) {
-    log.End("ground_ransac", 0, "no plane near level with at least " +
-                                    std::to_string(p.ground_min_points) + " voxels");
-    return;
-  }
-  Eigen::Vector3d n(coefficients->values[0], coefficients->values[1], coefficients->values[2]);
-  double offset = coefficients->values[3];
-  double scale = (n.z() < 0 ? -1.0 : 1.0) / n.norm();
-  d.ground_found = true;
-  d.ground.normal_up = n * scale;
-  d.ground.offset_m = offset * scale;
-  d.ground_inliers = static_cast<int>(inliers->indices.size());
-  Pcl::Ptr above(new Pcl);
-  pcl::ExtractIndices<pcl::PointXYZ> extract;
-  extract.setInputCloud(cropped);
-  extract.setIndices(inliers);
-  extract.setNegative(true);
-  extract.filter(*above);
-  if (!log.End("ground_ransac", above->size(),
-               "every voxel lies on the ground plane: nothing in front")) {
-    return;
-  }
+  Pcl::Ptr above = RemoveGround(cropped, p, d, log);
+  if (!above) return;
 
   // Euclidean clusters on a kd-tree, then the ones too low to matter
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  tree->setInputCloud(above);
-  std::vector<pcl::PointIndices> found;
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(p.cluster_tolerance_m);
-  ec.setMinClusterSize(1);  // sizes are checked below, so that every drop is counted
-  ec.setMaxClusterSize(std::numeric_limits<int>::max());
-  ec.setSearchMethod(tree);
-  ec.setInputCloud(above);
-  ec.extract(found);
-  std::vector<const pcl::PointIndices*> clusters;
+  const std::vector<pcl::PointIndices> clusters = KeepClusters(above, p, d);
   size_t kept_points = 0;
-  d.clusters_found = static_cast<int>(found.size());
-  for (const pcl::PointIndices& c : found) {
-    int size = static_cast<int>(c.indices.size());
-    double top = -1e300;
-    for (int i : c.indices) top = std::max(top, d.ground.Height((*above)[i].getVector3fMap().cast<double>()));
-    if (size < p.cluster_min_points) {
-      ++d.clusters_dropped_small;
-    } else if (size > p.cluster_max_points) {
-      ++d.clusters_dropped_large;
-    } else if (top < p.min_obstacle_height_m) {
-      ++d.clusters_dropped_low;
-    } else {
-      clusters.push_back(&c);
-      kept_points += c.indices.size();
-    }
-  }
-  d.clusters_kept = static_cast<int>(clusters.size());
+  for (const auto& c : clusters) kept_points += c.indices.size();
   if (!log.End("euclidean_clusters", kept_points, internal::NoClusterWhy(d, p))) return;
 
   // octree radius searches on the kept clusters' footprints, from the centre outwards
-  Pcl::Ptr footprint(new Pcl);
-  std::vector<int> owner;
-  for (size_t c = 0; c < clusters.size(); ++c) {
-    for (int i : clusters[c]->indices) {
-      footprint->points.emplace_back((*above)[i].x, (*above)[i].y, 0.0f);
-      owner.push_back(static_cast<int>(c));
-    }
-  }
-  footprint->width = static_cast<uint32_t>(footprint->points.size());
-  footprint->height = 1;
-  pcl::octree::OctreePointCloudSearch<pcl::PointXYZ> octree(leaf);
-  octree.setInputCloud(footprint);
-  octree.addPointsFromInputCloud();
-  std::vector<Eigen::Vector2d> centres = internal::SearchCentres(w, p.search_step_m);
-  int chosen = -1;
-  for (size_t k = 0; k < centres.size() && chosen < 0; ++k) {
-    pcl::Indices hits;
-    std::vector<float> d2;
-    pcl::PointXYZ at(static_cast<float>(centres[k].x()), static_cast<float>(centres[k].y()), 0);
-    if (octree.radiusSearch(at, p.search_radius_m, hits, d2) > 0) {
-      size_t nearest = std::min_element(d2.begin(), d2.end()) - d2.begin();
-      chosen = owner[hits[nearest]];
-    }
-    d.searches = static_cast<int>(k + 1);
-  }
-  size_t chosen_size = chosen >= 0 ? clusters[chosen]->indices.size() : 0;
+  const int chosen = NearestCluster(*above, clusters, p, leaf, d);
+  size_t chosen_size = chosen >= 0 ? clusters[chosen].indices.size() : 0;
   if (!log.End("radius_search", chosen_size, "no kept cluster within any search location")) {
     return;
   }
@@ -232,7 +259,7 @@ void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
                               static_cast<int>(std::floor(q.y / leaf)),
                               static_cast<int>(std::floor(q.z / leaf))};
   };
-  for (int i : clusters[chosen]->indices) {
+  for (int i : clusters[chosen].indices) {
     object.push_back((*above)[i].getVector3fMap());
     voxel_points[leaf_of((*above)[i])] = 0;
   }
@@ -241,9 +268,8 @@ void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
     if (it != voxel_points.end()) ++it->second;
   }
   std::vector<int> counts;
-  for (int i : clusters[chosen]->indices) counts.push_back(voxel_points[leaf_of((*above)[i])]);
+  for (int i : clusters[chosen].indices) counts.push_back(voxel_points[leaf_of((*above)[i])]);
   internal::FinishDetection(object, counts, p.cluster_fringe_fraction, &log, &d);
-  return;
 }
 
 }  // namespace

@@ -55,8 +55,11 @@ ModelFiles ModelFiles::Default() {
           ProjectPath("models/surfaces.yaml")};
 }
 
-WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& rng) {
-  // surface, with the trial's friction perturbation
+namespace {
+
+// the trial's surface and objects, randomised (draws in this order: the objects' friction, then
+// each object's x, y and yaw)
+WorldSpec PlaceWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& rng) {
   std::map<std::string, scenario::Surface> surfaces = scenario::LoadSurfaces(files.surfaces);
   auto it = surfaces.find(s.surface);
   if (it == surfaces.end()) {
@@ -91,22 +94,13 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
     p.yaw_rad = yaw + s.robot_yaw_rad;
     w.objects.push_back(p);
   }
+  return w;
+}
 
-  // the robot's MJCF
-  tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(files.mjcf.c_str()) != tinyxml2::XML_SUCCESS) {
-    throw InputError(files.mjcf, "", std::string("cannot read MJCF: ") + doc.ErrorStr());
-  }
-  tinyxml2::XMLElement* root = doc.RootElement();
-  if (!root || std::strcmp(root->Name(), "mujoco") != 0) {
-    throw InputError(files.mjcf, "<mujoco>", "root element missing");
-  }
-  tinyxml2::XMLElement* worldbody = Child(root, "worldbody", files.mjcf);
-  tinyxml2::XMLElement* base = FindBody(worldbody, "base_link");
-  if (!base) throw InputError(files.mjcf, "body base_link", "missing");
-
-  // the stance keyframe of the robot alone; rewritten below with the objects' poses appended
-  std::vector<double> robot_qpos;
+// the robot's stance keyframe (free joint and hinges), taken out of the document: the world's
+// keyframe replaces it
+std::vector<double> TakeRobotKeyframe(tinyxml2::XMLElement* root, const std::string& file) {
+  std::vector<double> qpos;
   tinyxml2::XMLElement* keyframe = root->FirstChildElement("keyframe");
   if (keyframe) {
     for (tinyxml2::XMLElement* k = keyframe->FirstChildElement("key"); k;
@@ -115,28 +109,21 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
       if (n && std::strcmp(n, "stance") == 0 && k->Attribute("qpos")) {
         std::istringstream is(k->Attribute("qpos"));
         double v;
-        while (is >> v) robot_qpos.push_back(v);
+        while (is >> v) qpos.push_back(v);
       }
     }
     root->DeleteChild(keyframe);
   }
-  if (robot_qpos.size() != 7 + kJoints) {
-    throw InputError(files.mjcf, "keyframe stance",
+  if (qpos.size() != 7 + kJoints) {
+    throw InputError(file, "keyframe stance",
                      "missing or not " + std::to_string(7 + kJoints) + " values (free joint + " +
                          std::to_string(kJoints) + " hinges)");
   }
+  return qpos;
+}
 
-  // robot pose in the world
-  robot_qpos[0] = s.robot_x_m;
-  robot_qpos[1] = s.robot_y_m;
-  robot_qpos[3] = std::cos(s.robot_yaw_rad / 2);
-  robot_qpos[4] = 0;
-  robot_qpos[5] = 0;
-  robot_qpos[6] = std::sin(s.robot_yaw_rad / 2);
-  base->SetAttribute("pos", Fmt({robot_qpos[0], robot_qpos[1], robot_qpos[2]}).c_str());
-  base->SetAttribute("quat", Fmt({robot_qpos[3], 0, 0, robot_qpos[6]}).c_str());
-
-  // floor: its friction rules every contact with it (priority) except the feet's explicit pairs
+// the floor: its friction rules every contact with it (priority) except the feet's pairs
+void AddFloor(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* worldbody, const WorldSpec& w) {
   tinyxml2::XMLElement* floor = doc.NewElement("geom");
   floor->SetAttribute("name", "floor");
   floor->SetAttribute("type", "plane");
@@ -145,11 +132,14 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
   floor->SetAttribute("conaffinity", 1);
   floor->SetAttribute("priority", 1);
   floor->SetAttribute("friction", Fmt({w.object_friction, 0.005, 0.0001}).c_str());
-  floor->SetAttribute("rgba", SurfaceRgba(s.surface));
+  floor->SetAttribute("rgba", SurfaceRgba(w.surface));
   worldbody->InsertFirstChild(floor);
+}
 
-  // objects, each a free body with a uniform-density geom of the given mass
-  std::vector<double> qpos = robot_qpos;
+// the objects, each a free body (or a fixed one) with a uniform-density geom of the given mass;
+// a free object's pose is appended to qpos
+void AddObjects(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* worldbody, const WorldSpec& w,
+                std::vector<double>* qpos) {
   for (const auto& p : w.objects) {
     const auto& o = p.spec;
     std::string name = "obj_" + o.name;
@@ -187,35 +177,47 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
     body->InsertEndChild(g);
     worldbody->InsertEndChild(body);
     if (!o.fixed) {
-      qpos.insert(qpos.end(), {p.x_m, p.y_m, z, std::cos(p.yaw_rad / 2), 0, 0,
-                               std::sin(p.yaw_rad / 2)});
+      qpos->insert(qpos->end(), {p.x_m, p.y_m, z, std::cos(p.yaw_rad / 2), 0, 0,
+                                 std::sin(p.yaw_rad / 2)});
     }
   }
+}
 
-  // feet and torso against the floor: explicit pairs with the rubber's friction
+// a contact pair of every foot with geom `other`, at the given sliding friction
+void AddFootPairs(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* contact, const char* other,
+                  double friction) {
+  for (const char* leg : kLegNames) {
+    tinyxml2::XMLElement* pair = doc.NewElement("pair");
+    pair->SetAttribute("geom1", (std::string(leg) + "_foot").c_str());
+    pair->SetAttribute("geom2", other);
+    pair->SetAttribute("condim", 3);
+    pair->SetAttribute("friction", Fmt({friction, friction, 0.005, 0.0001, 0.0001}).c_str());
+    contact->InsertEndChild(pair);
+  }
+}
+
+// feet and torso against the floor: explicit pairs with the rubber's friction
+tinyxml2::XMLElement* AddFloorPairs(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* root,
+                                    const WorldSpec& w) {
   tinyxml2::XMLElement* contact = root->FirstChildElement("contact");
   if (!contact) {
     contact = doc.NewElement("contact");
     root->InsertEndChild(contact);
   }
-  for (const char* leg : kLegNames) {
-    tinyxml2::XMLElement* pair = doc.NewElement("pair");
-    pair->SetAttribute("geom1", (std::string(leg) + "_foot").c_str());
-    pair->SetAttribute("geom2", "floor");
-    pair->SetAttribute("condim", 3);
-    pair->SetAttribute("friction",
-                       Fmt({w.tip_friction, w.tip_friction, 0.005, 0.0001, 0.0001}).c_str());
-    contact->InsertEndChild(pair);
-  }
+  AddFootPairs(doc, contact, "floor", w.tip_friction);
   tinyxml2::XMLElement* torso = doc.NewElement("pair");
   torso->SetAttribute("geom1", "torso");
   torso->SetAttribute("geom2", "floor");
   torso->SetAttribute("condim", 3);
   torso->SetAttribute("friction", Fmt({0.5, 0.5, 0.005, 0.0001, 0.0001}).c_str());
   contact->InsertEndChild(torso);
+  return contact;
+}
 
-  // the stance keyframe of the whole world
-  keyframe = doc.NewElement("keyframe");
+// the stance keyframe of the whole world
+void AddKeyframe(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* root,
+                 const std::vector<double>& qpos) {
+  tinyxml2::XMLElement* keyframe = doc.NewElement("keyframe");
   tinyxml2::XMLElement* key = doc.NewElement("key");
   key->SetAttribute("name", "stance");
   std::ostringstream os;
@@ -224,48 +226,81 @@ WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& 
   key->SetAttribute("qpos", os.str().c_str());
   keyframe->InsertEndChild(key);
   root->InsertEndChild(keyframe);
+}
 
+std::string Print(const tinyxml2::XMLDocument& doc) {
   tinyxml2::XMLPrinter printer;
   doc.Print(&printer);
-  w.xml = printer.CStr();
+  return printer.CStr();
+}
 
-  // a slippery sheet under a stance foot: where the foot stands comes from the compiled world
-  // at its stance keyframe; the sheet is 2 mm thick, so the foot stands on it and not the floor
+// a slippery sheet under a stance foot: where the foot stands comes from the compiled world (w.xml)
+// at its stance keyframe; the sheet is 2 mm thick, so the foot stands on it and not the floor
+void AddSlipperyPatch(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* worldbody,
+                      tinyxml2::XMLElement* contact, const scenario::Scenario& s,
+                      const ModelFiles& files, WorldSpec* w) {
   const scenario::SlipperyPatch& patch = s.faults.slippery_patch;
-  if (patch.enabled) {
-    auto m = CompileMjcf(w.xml);
-    std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
-    mj_resetDataKeyframe(m.get(), d.get(), mj_name2id(m.get(), mjOBJ_KEY, "stance"));
-    mj_kinematics(m.get(), d.get());
-    int site = mj_name2id(m.get(), mjOBJ_SITE, (patch.leg + "_tip").c_str());
-    if (site < 0) throw InputError(files.mjcf, "site " + patch.leg + "_tip", "missing");
-    w.has_patch = true;
-    w.patch_x_m = d->site_xpos[3 * site];
-    w.patch_y_m = d->site_xpos[3 * site + 1];
-    w.patch_friction = patch.friction;
-    constexpr double kThick = 0.002;  // metre
-    tinyxml2::XMLElement* g = doc.NewElement("geom");
-    g->SetAttribute("name", "slippery_patch");
-    g->SetAttribute("type", "box");
-    g->SetAttribute("size", Fmt({patch.size_m / 2, patch.size_m / 2, kThick / 2}).c_str());
-    g->SetAttribute("pos", Fmt({w.patch_x_m, w.patch_y_m, kThick / 2}).c_str());
-    g->SetAttribute("euler", Fmt({0, 0, s.robot_yaw_rad}).c_str());
-    g->SetAttribute("contype", 0);
-    g->SetAttribute("conaffinity", 0);
-    g->SetAttribute("rgba", "0.55 0.75 0.95 0.8");
-    worldbody->InsertAfterChild(worldbody->FirstChildElement("geom"), g);
-    for (const char* leg : kLegNames) {
-      tinyxml2::XMLElement* pair = doc.NewElement("pair");
-      pair->SetAttribute("geom1", (std::string(leg) + "_foot").c_str());
-      pair->SetAttribute("geom2", "slippery_patch");
-      pair->SetAttribute("condim", 3);
-      pair->SetAttribute("friction",
-                         Fmt({patch.friction, patch.friction, 0.005, 0.0001, 0.0001}).c_str());
-      contact->InsertEndChild(pair);
-    }
-    tinyxml2::XMLPrinter again;
-    doc.Print(&again);
-    w.xml = again.CStr();
+  auto m = CompileMjcf(w->xml);
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  mj_resetDataKeyframe(m.get(), d.get(), mj_name2id(m.get(), mjOBJ_KEY, "stance"));
+  mj_kinematics(m.get(), d.get());
+  int site = mj_name2id(m.get(), mjOBJ_SITE, (patch.leg + "_tip").c_str());
+  if (site < 0) throw InputError(files.mjcf, "site " + patch.leg + "_tip", "missing");
+  w->has_patch = true;
+  w->patch_x_m = d->site_xpos[3 * site];
+  w->patch_y_m = d->site_xpos[3 * site + 1];
+  w->patch_friction = patch.friction;
+  constexpr double kThick = 0.002;  // metre
+  tinyxml2::XMLElement* g = doc.NewElement("geom");
+  g->SetAttribute("name", "slippery_patch");
+  g->SetAttribute("type", "box");
+  g->SetAttribute("size", Fmt({patch.size_m / 2, patch.size_m / 2, kThick / 2}).c_str());
+  g->SetAttribute("pos", Fmt({w->patch_x_m, w->patch_y_m, kThick / 2}).c_str());
+  g->SetAttribute("euler", Fmt({0, 0, s.robot_yaw_rad}).c_str());
+  g->SetAttribute("contype", 0);
+  g->SetAttribute("conaffinity", 0);
+  g->SetAttribute("rgba", "0.55 0.75 0.95 0.8");
+  worldbody->InsertAfterChild(worldbody->FirstChildElement("geom"), g);
+  AddFootPairs(doc, contact, "slippery_patch", patch.friction);
+}
+
+}  // namespace
+
+WorldSpec BuildWorld(const scenario::Scenario& s, const ModelFiles& files, Rng& rng) {
+  WorldSpec w = PlaceWorld(s, files, rng);
+
+  // the robot's MJCF
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(files.mjcf.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw InputError(files.mjcf, "", std::string("cannot read MJCF: ") + doc.ErrorStr());
+  }
+  tinyxml2::XMLElement* root = doc.RootElement();
+  if (!root || std::strcmp(root->Name(), "mujoco") != 0) {
+    throw InputError(files.mjcf, "<mujoco>", "root element missing");
+  }
+  tinyxml2::XMLElement* worldbody = Child(root, "worldbody", files.mjcf);
+  tinyxml2::XMLElement* base = FindBody(worldbody, "base_link");
+  if (!base) throw InputError(files.mjcf, "body base_link", "missing");
+  std::vector<double> qpos = TakeRobotKeyframe(root, files.mjcf);
+
+  // robot pose in the world
+  qpos[0] = s.robot_x_m;
+  qpos[1] = s.robot_y_m;
+  qpos[3] = std::cos(s.robot_yaw_rad / 2);
+  qpos[4] = 0;
+  qpos[5] = 0;
+  qpos[6] = std::sin(s.robot_yaw_rad / 2);
+  base->SetAttribute("pos", Fmt({qpos[0], qpos[1], qpos[2]}).c_str());
+  base->SetAttribute("quat", Fmt({qpos[3], 0, 0, qpos[6]}).c_str());
+
+  AddFloor(doc, worldbody, w);
+  AddObjects(doc, worldbody, w, &qpos);
+  tinyxml2::XMLElement* contact = AddFloorPairs(doc, root, w);
+  AddKeyframe(doc, root, qpos);
+  w.xml = Print(doc);
+  if (s.faults.slippery_patch.enabled) {
+    AddSlipperyPatch(doc, worldbody, contact, s, files, &w);
+    w.xml = Print(doc);
   }
   return w;
 }

@@ -143,6 +143,18 @@ class ManipulationController {
   void BuildPlans(const std::vector<Eigen::Vector3d>& starts);
   JointArray Solve(const Eigen::Vector2d& shift, const PerLeg<Eigen::Vector3d>& tips_stance_frame,
                    double* err);
+  // the steps of a cycle (Tick), in their order
+  void UpdateTrim(const BusReadings& bus, double dt);
+  bool CheckOverload(double t, const BusReadings& bus);  // true: the motion was abandoned
+  double Feed(const JointArray& efforts) const;           // the legs' clock rate, 0..1
+  bool CheckFault(double t, const BusReadings& bus);     // true: the motion was abandoned
+  void AdvancePhase(double t, const JointArray& positions);
+  JointArray GoalsAt(double clock, double now, ControlOutput* out, double* err);
+  double FastestGoal(const JointArray& goals, const BusReadings& bus, double dt) const;
+  void LimitGoals(const BusReadings& bus, double dt, bool aborted, ControlOutput* out);
+  void FeedForward(const BusReadings& bus, double dt, bool aborted, ControlOutput* out);
+  void CapLoad(const BusReadings& bus, ControlOutput* out) const;
+  void ApplyTrim(double now, ControlOutput* out) const;
 
   const StanceController& stance_;
   scenario::BehaviourSpec behaviour_;
