@@ -23,7 +23,7 @@ std::array<double, 3> Triple(const MapReader& r, const YAML::Node& n, const std:
 }
 
 CameraFaults ReadCamera(const YAML::Node& node, const std::string& file, const std::string& path) {
-  MapReader r(node, file, path);
+  MapReader r(node, file, path, {"drop_fraction", "stale_fraction", "extra_noise_mm", "pose_error"});
   CameraFaults c;
   c.drop_fraction =
       Fraction(r, r.Key("drop_fraction"), r.Get<double>("drop_fraction", "a number", 0.0));
@@ -32,7 +32,7 @@ CameraFaults ReadCamera(const YAML::Node& node, const std::string& file, const s
   c.extra_noise_m = NonNegative(r, r.Key("extra_noise_mm"),
                                 r.Get<double>("extra_noise_mm", "a number", 0.0)) * kMm;
   if (r.Has("pose_error")) {
-    MapReader pr(r.Node("pose_error"), file, r.Key("pose_error"));
+    MapReader pr(r.Node("pose_error"), file, r.Key("pose_error"), {"position_mm", "rpy_deg"});
     if (pr.Has("position_mm")) {
       c.pose_error_m = Triple(pr, pr.Node("position_mm"), pr.Key("position_mm"), kMm);
     }
@@ -44,14 +44,14 @@ CameraFaults ReadCamera(const YAML::Node& node, const std::string& file, const s
 }
 
 ServoFaults ReadServos(const YAML::Node& node, const std::string& file, const std::string& path) {
-  MapReader r(node, file, path);
+  MapReader r(node, file, path, {"effort_noise_counts", "dropout_fraction", "shutdown"});
   ServoFaults f;
   f.effort_noise_counts = NonNegative(r, r.Key("effort_noise_counts"),
                                       r.Get<double>("effort_noise_counts", "a number", 0.0));
   f.dropout_fraction =
       Fraction(r, r.Key("dropout_fraction"), r.Get<double>("dropout_fraction", "a number", 0.0));
   if (r.Has("shutdown")) {
-    MapReader sr(r.Node("shutdown"), file, r.Key("shutdown"));
+    MapReader sr(r.Node("shutdown"), file, r.Key("shutdown"), {"joint", "after_motion_s"});
     const std::string joint = sr.Get<std::string>("joint", "a joint name");
     const size_t cut = joint.rfind('_');
     const std::string leg = cut == std::string::npos ? "" : joint.substr(0, cut);
@@ -74,7 +74,7 @@ ServoFaults ReadServos(const YAML::Node& node, const std::string& file, const st
 }
 
 SlipperyPatch ReadPatch(const YAML::Node& node, const std::string& file, const std::string& path) {
-  MapReader r(node, file, path);
+  MapReader r(node, file, path, {"leg", "friction", "size_mm"});
   SlipperyPatch p;
   p.enabled = true;
   p.leg = OneOf(r, r.Key("leg"), r.Get<std::string>("leg", "a leg name"), kLegNames);
@@ -99,7 +99,7 @@ bool ServoFaults::any() const {
 
 FaultParams ReadFaultParams(const YAML::Node& node, const std::string& file,
                             const std::string& path) {
-  MapReader r(node, file, path);
+  MapReader r(node, file, path, {"camera", "servos", "slippery_patch"});
   FaultParams f;
   if (r.Has("camera")) f.camera = ReadCamera(r.Node("camera"), file, r.Key("camera"));
   if (r.Has("servos")) f.servos = ReadServos(r.Node("servos"), file, r.Key("servos"));

@@ -15,7 +15,8 @@ namespace legi::scenario {
 namespace {
 
 Object ReadObject(const YAML::Node& node, const std::string& file, const std::string& path) {
-  MapReader r(node, file, path);
+  MapReader r(node, file, path,
+              {"name", "shape", "size_mm", "fixed", "mass_kg", "position_mm", "yaw_deg", "lying"});
   Object o;
   o.name = r.Get<std::string>("name", "a string");
   std::string shape = r.Get<std::string>("shape", "a string");
@@ -98,7 +99,10 @@ Scenario LoadScenario(const std::string& path) { return ParseScenario(ReadTextFi
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   YAML::Node root = ParseYaml(yaml_text, path);
-  MapReader r(root, path, "");
+  MapReader r(root, path, "",
+              {"name", "description", "seed", "trials", "surface", "robot", "objects", "randomize",
+               "behaviour", "leg", "attempts", "overload_threshold", "camera", "perception",
+               "faults", "expect"});
   Scenario s;
   s.file = path;
   s.name = r.Get<std::string>("name", "a string");
@@ -116,7 +120,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   if (s.trials < 1) r.Fail("trials", "must be at least 1");
   s.surface = r.Get<std::string>("surface", "a string", "carpet");
   if (r.Has("robot")) {
-    MapReader rr(r.Node("robot"), path, "robot");
+    MapReader rr(r.Node("robot"), path, "robot", {"x_mm", "y_mm", "yaw_deg"});
     s.robot_x_m = Finite(rr, "robot.x_mm", rr.Get<double>("x_mm", "a number", 0.0)) * kMm;
     s.robot_y_m = Finite(rr, "robot.y_mm", rr.Get<double>("y_mm", "a number", 0.0)) * kMm;
     s.robot_yaw_rad = Finite(rr, "robot.yaw_deg", rr.Get<double>("yaw_deg", "a number", 0.0)) *
@@ -136,7 +140,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
     }
   }
   if (r.Has("randomize")) {
-    MapReader rr(r.Node("randomize"), path, "randomize");
+    MapReader rr(r.Node("randomize"), path, "randomize",
+                 {"position_mm", "yaw_deg", "friction_frac"});
     s.randomize.position_m =
         NonNegative(rr, "randomize.position_mm", rr.Get<double>("position_mm", "a number", 0.0)) *
         kMm;
@@ -160,7 +165,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
       double v = Positive(r, "overload_threshold", r.As<double>(n, "overload_threshold", "a number"));
       s.overload_threshold.fill(v);
     } else {
-      MapReader rr(n, path, "overload_threshold");
+      MapReader rr(n, path, "overload_threshold", joints);
       for (int j = 0; j < kJointsPerLeg; ++j) {
         std::string key = std::string("overload_threshold.") + joints[j];
         s.overload_threshold[j] =
@@ -175,7 +180,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   }
   if (r.Has("faults")) s.faults = ReadFaultParams(r.Node("faults"), path, "faults");
   if (r.Has("expect")) {
-    MapReader rr(r.Node("expect"), path, "expect");
+    MapReader rr(r.Node("expect"), path, "expect", {"outcome", "min_success_rate"});
     s.expect.outcome = OneOf(rr, "expect.outcome", rr.Get<std::string>("outcome", "a string"),
                              Outcomes());
     s.expect.min_success_rate = rr.Get<double>("min_success_rate", "a number", 0.9);

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -49,7 +50,48 @@ inline std::string Shown(const std::string& text) {
 constexpr double kMm = 1e-3;           // metre per millimetre
 constexpr double kDeg = M_PI / 180.0;  // radian per degree
 
-// A YAML map whose keys are checked: every key read is remembered, Finish() rejects the rest.
+// Levenshtein distance between two keys (for "did you mean")
+inline size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "unknown key" with the nearest of `known` when one is near (a slip of the keyboard), else the
+// known keys
+template <typename Keys>
+std::string UnknownKey(const std::string& key, const Keys& known) {
+  std::string nearest, all;
+  size_t best = std::string::npos;
+  for (const auto& k : known) {
+    const std::string name(k);
+    all += (all.empty() ? "" : ", ") + name;
+    const size_t d = EditDistance(key, name);
+    if (d < best) {
+      best = d;
+      nearest = name;
+    }
+  }
+  if (!nearest.empty() && best <= std::max<size_t>(2, nearest.size() / 3)) {
+    return "unknown key (did you mean " + nearest + "?)";
+  }
+  return all.empty() ? "unknown key" : "unknown key (known: " + all + ")";
+}
+
+// A YAML map whose keys are checked. Declared up front (the usual way), an unknown key is
+// reported at once, as itself with the nearest declared key, before anything of the map is read
+// (so before a "missing" error it may cause), and reading an undeclared key is a programming
+// error (std::logic_error). Undeclared, every key read is remembered and Finish() rejects the
+// rest.
 class MapReader {
  public:
   MapReader(const YAML::Node& node, std::string file, std::string path)
@@ -62,9 +104,21 @@ class MapReader {
       if (!keys.insert(key).second) Fail(Key(Shown(key)), "given twice");
     }
   }
+  template <typename Keys>
+  MapReader(const YAML::Node& node, std::string file, std::string path, const Keys& declared)
+      : MapReader(node, std::move(file), std::move(path)) {
+    for (const auto& k : declared) declared_.insert(std::string(k));
+    for (const auto& kv : node_) {
+      std::string key = KeyName(kv.first);
+      if (!declared_.count(key)) Fail(Key(Shown(key)), UnknownKey(key, declared));
+    }
+  }
+  MapReader(const YAML::Node& node, std::string file, std::string path,
+            std::initializer_list<const char*> declared)
+      : MapReader(node, std::move(file), std::move(path), std::vector<const char*>(declared)) {}
 
   bool Has(const std::string& key) {
-    seen_.insert(key);
+    Read(key);
     return node_[key].IsDefined() && !node_[key].IsNull();
   }
 
@@ -81,7 +135,7 @@ class MapReader {
   }
 
   YAML::Node Node(const std::string& key) {
-    seen_.insert(key);
+    Read(key);
     return node_[key];
   }
 
@@ -98,7 +152,7 @@ class MapReader {
   void Finish() {
     for (const auto& kv : node_) {
       std::string key = KeyName(kv.first);
-      if (!seen_.count(key)) Fail(Key(Shown(key)), "unknown key");
+      if (!seen_.count(key)) Fail(Key(Shown(key)), UnknownKey(key, seen_));
     }
   }
 
@@ -119,9 +173,17 @@ class MapReader {
   const std::string& file() const { return file_; }
 
  private:
+  void Read(const std::string& key) {
+    if (!declared_.empty() && !declared_.count(key)) {
+      throw std::logic_error("MapReader " + Key(key) + ": the key is not declared");
+    }
+    seen_.insert(key);
+  }
+
   YAML::Node node_;
   std::string file_;
   std::string path_;
+  std::set<std::string> declared_;  // empty: undeclared
   std::set<std::string> seen_;
 };
 

@@ -98,6 +98,16 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"unknown key", "seed: 3", "seed: 3\ncolour: red", "colour: unknown key"},
         Bad{"unknown nested key", "mass_kg: 0.39", "mass_kg: 0.39\n    colour: red",
             "objects[0].colour: unknown key"},
+        // a misspelt required key is reported as itself, with the key it stands for, before
+        // the "missing" error it causes
+        Bad{"misspelt required key", "position_mm:", "positon_mm:",
+            "objects[0].positon_mm: unknown key (did you mean position_mm?)"},
+        Bad{"misspelt top-level key", "surface: marble", "surfce: marble",
+            "surfce: unknown key (did you mean surface?)"},
+        Bad{"misspelt camera key", "expect:", "camera:\n  rate_hx: 30\nexpect:",
+            "camera.rate_hx: unknown key (did you mean rate_hz?)"},
+        Bad{"far from every key", "seed: 3", "seed: 3\nzzzzzzzz: 1",
+            "zzzzzzzz: unknown key (known: name, description, seed,"},
         Bad{"wrong type", "trials: 4", "trials: many", "trials: expected an integer"},
         Bad{"negative mass", "mass_kg: 0.39", "mass_kg: -1", "objects[0].mass_kg: must be positive"},
         Bad{"zero size", "[300, 224, 115]", "[300, 0, 115]", "objects[0].size_mm[1]"},
