@@ -105,7 +105,7 @@ json Summarise(const std::vector<scenario::Scenario>& scenarios, const std::vect
                                 {"successes", k},
                                 {"success_rate", n ? static_cast<double>(k) / n : 0.0},
                                 {"wilson95", {lo, hi}},
-                                {"expected_outcome", s.expect.outcome},
+                                {"expected_outcome", scenario::OutcomeName(s.expect.outcome)},
                                 {"min_success_rate", s.expect.min_success_rate},
                                 {"outcomes", outcomes},
                                 {"first_attempt_successes", first},
@@ -182,7 +182,8 @@ std::string LastLine(const std::string& path) {
 json ErrorRecord(const Job& job, const std::string& why) {
   return {{"scenario", job.scenario->name}, {"file", job.scenario->file}, {"trial", job.trial},
           {"seed", job.scenario->seed + job.trial},
-          {"expected_outcome", job.scenario->expect.outcome}, {"outcome", "error"},
+          {"expected_outcome", scenario::OutcomeName(job.scenario->expect.outcome)},
+          {"outcome", scenario::OutcomeName(scenario::Outcome::kError)},
           {"success", false}, {"note", why}};
 }
 
@@ -499,7 +500,13 @@ int Merge(const std::vector<std::string>& inputs, const std::string& out,
       scenario::Scenario s;
       s.name = name;
       s.file = sc.value("file", "");
-      s.expect.outcome = sc.value("expected_outcome", "");
+      const std::string expected = sc.value("expected_outcome", "");
+      try {
+        s.expect.outcome = scenario::OutcomeFromName(expected);
+      } catch (const std::invalid_argument&) {
+        throw InputError(results, "scenarios." + name + ".expected_outcome",
+                         "'" + expected + "' is not an outcome");
+      }
       s.expect.min_success_rate = sc.value("min_success_rate", 0.9);
       scenarios.push_back(s);
     }

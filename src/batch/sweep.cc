@@ -412,7 +412,7 @@ json SummariseSweep(const std::string& base_file, const std::string& base_name,
     auto [olo, ohi] = Wilson95(overloads, decided);
     j["variants"].push_back(
         {{"name", v.name}, {"file", v.file}, {"values", values}, {"trials", trials},
-         {"outcomes", outcomes}, {"expected_outcome", v.scenario.expect.outcome},
+         {"outcomes", outcomes}, {"expected_outcome", scenario::OutcomeName(v.scenario.expect.outcome)},
          {"successes", successes},
          {"success_rate", trials ? json(static_cast<double>(successes) / trials) : json(nullptr)},
          {"wilson95", {lo, hi}}, {"errors", errors}, {"overload_aborts", overloads},

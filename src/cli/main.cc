@@ -76,7 +76,8 @@ int Run(const std::string& file, int trial, bool seed_given, long long seed, std
   legi::batch::WriteFileAtomic(out + "/result.json", j.dump(2) + "\n");
   std::printf("%s trial %d seed %llu: %s (expected %s)%s%s; wrote %s/result.json\n",
               r.scenario.c_str(), r.trial, static_cast<unsigned long long>(r.seed),
-              r.outcome.c_str(), r.expected_outcome.c_str(), r.note.empty() ? "" : " - ",
+              legi::scenario::OutcomeName(r.outcome), legi::scenario::OutcomeName(r.expected_outcome),
+              r.note.empty() ? "" : " - ",
               r.note.c_str(), out.c_str());
   // as batch: 1 when the trial missed the scenario's expected outcome
   return r.success ? kExitOk : kExitFailed;

@@ -96,14 +96,15 @@ bool InCorridor(const scenario::Object& o, const std::array<double, 3>& pose, co
   return true;
 }
 
-std::string Score(const ScoreInput& in) {
-  if (in.any_shutdown) return "shutdown";
-  if (in.fell) return "fell";
-  if (in.overload_abort) return "overload_abort";
-  if (!in.obstacle_at_start) return "no_obstacle";
-  if (in.obstacle_at_end && in.fault_abort) return "fault_abort";
-  if (in.obstacle_at_end) return in.detected ? "blocked" : "not_detected";
-  return in.manipulated ? "cleared" : "blocked";
+scenario::Outcome Score(const ScoreInput& in) {
+  using scenario::Outcome;
+  if (in.any_shutdown) return Outcome::kShutdown;
+  if (in.fell) return Outcome::kFell;
+  if (in.overload_abort) return Outcome::kOverloadAbort;
+  if (!in.obstacle_at_start) return Outcome::kNoObstacle;
+  if (in.obstacle_at_end && in.fault_abort) return Outcome::kFaultAbort;
+  if (in.obstacle_at_end) return in.detected ? Outcome::kBlocked : Outcome::kNotDetected;
+  return in.manipulated ? Outcome::kCleared : Outcome::kBlocked;
 }
 
 nlohmann::json TrialRecord::ToJson() const {
@@ -119,8 +120,8 @@ nlohmann::json TrialRecord::ToJson() const {
   j["file"] = file;
   j["trial"] = trial;
   j["seed"] = seed;
-  j["expected_outcome"] = expected_outcome;
-  j["outcome"] = outcome;
+  j["expected_outcome"] = scenario::OutcomeName(expected_outcome);
+  j["outcome"] = scenario::OutcomeName(outcome);
   j["success"] = success;
   j["note"] = note;
   j["detected"] = detected;
@@ -143,7 +144,7 @@ nlohmann::json TrialRecord::ToJson() const {
   }
   j["leg_at_stance"] = leg_at_stance;
   j["attempts"] = attempts;
-  j["first_attempt_outcome"] = first_attempt_outcome;
+  j["first_attempt_outcome"] = scenario::OutcomeName(first_attempt_outcome.value_or(outcome));
   j["first_attempt_success"] = first_attempt_success;
   j["shutdown"] = shutdown;
   j["shutdown_joints"] = shutdown_joints;
@@ -385,7 +386,7 @@ class TrialRun {
   void Finish();
   // the outcome from the physics now: after the first attempt (final false) and at the end;
   // poses gets every object's pose, body frame at start
-  std::string ScoreNow(bool final, std::vector<std::array<double, 3>>* poses);
+  scenario::Outcome ScoreNow(bool final, std::vector<std::array<double, 3>>* poses);
   // the nearest obstacle in corridor c (index into the world's objects, -1 when none)
   int ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const;
   bool PerceivedInPath(const perception::Detection& d) const;
@@ -598,7 +599,7 @@ void TrialRun::RecordAttemptEnd(const control::ManipulationController& ctl,
   last_fault_abort_ = ctl.fault().has_value();
 }
 
-std::string TrialRun::ScoreNow(bool final, std::vector<std::array<double, 3>>* poses) {
+scenario::Outcome TrialRun::ScoreNow(bool final, std::vector<std::array<double, 3>>* poses) {
   ScoreInput in;
   in.any_shutdown = sim_.servos().any_overload_shutdown();
   in.fault_abort = last_fault_abort_;
@@ -623,8 +624,8 @@ void TrialRun::Finish() {
   const sim::TorsoPose end = sim_.Torso();
   r_.outcome = ScoreNow(true, &r_.object_final_m);
   r_.success = r_.outcome == r_.expected_outcome;
-  if (r_.first_attempt_outcome.empty()) r_.first_attempt_outcome = r_.outcome;
-  r_.first_attempt_success = r_.first_attempt_outcome == r_.expected_outcome;
+  if (!r_.first_attempt_outcome) r_.first_attempt_outcome = r_.outcome;
+  r_.first_attempt_success = *r_.first_attempt_outcome == r_.expected_outcome;
   r_.max_tilt_deg = loop_.max_tilt_deg();
   r_.robot_fell = r_.max_tilt_deg > kTiltFellDeg || end.position.z() < 0.5 * start_.position.z();
   r_.torso_drift_m = std::hypot(end.position.x() - start_.position.x(),

@@ -13,14 +13,15 @@ Eigen::Quaterniond TipDown() {
   return Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
 }
 
-std::vector<int> ChooseLegs(const std::string& option, const scenario::BehaviourSpec& b,
+std::vector<int> ChooseLegs(scenario::LegChoice choice, const scenario::BehaviourSpec& b,
                             const ObstacleView& o, const PerLeg<bool>& unusable) {
+  using scenario::LegChoice;
   std::vector<int> legs;
-  if (b.both_legs || option == "both") {
+  if (b.both_legs || choice == LegChoice::kBoth) {
     legs = {kLegAR, kLegAL};
-  } else if (option == "AL") {
+  } else if (choice == LegChoice::kAL) {
     legs = {kLegAL};
-  } else if (option == "AR") {
+  } else if (choice == LegChoice::kAR) {
     legs = {kLegAR};
   } else {
     // auto: sweep the obstacle towards the side it already leans to, from the other side; the

@@ -88,11 +88,47 @@ double Object::Height() const {
   return 0;
 }
 
+const char* OutcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::kCleared: return "cleared";
+    case Outcome::kOverloadAbort: return "overload_abort";
+    case Outcome::kFaultAbort: return "fault_abort";
+    case Outcome::kBlocked: return "blocked";
+    case Outcome::kFell: return "fell";
+    case Outcome::kShutdown: return "shutdown";
+    case Outcome::kNotDetected: return "not_detected";
+    case Outcome::kNoObstacle: return "no_obstacle";
+    case Outcome::kError: return "error";
+  }
+  return "?";
+}
+
 const std::vector<std::string>& Outcomes() {
-  static const std::vector<std::string> kOutcomes = {
-      "cleared",      "overload_abort", "fault_abort", "blocked", "fell",
-      "shutdown",     "not_detected",   "no_obstacle", "error"};
+  static const std::vector<std::string> kOutcomes = [] {
+    std::vector<std::string> v;
+    for (int i = 0; i <= static_cast<int>(Outcome::kError); ++i) {
+      v.push_back(OutcomeName(static_cast<Outcome>(i)));
+    }
+    return v;
+  }();
   return kOutcomes;
+}
+
+Outcome OutcomeFromName(const std::string& name) {
+  const auto& names = Outcomes();
+  auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) throw std::invalid_argument("no outcome '" + name + "'");
+  return static_cast<Outcome>(it - names.begin());
+}
+
+const char* LegChoiceName(LegChoice c) {
+  switch (c) {
+    case LegChoice::kAuto: return "auto";
+    case LegChoice::kAL: return "AL";
+    case LegChoice::kAR: return "AR";
+    case LegChoice::kBoth: return "both";
+  }
+  return "?";
 }
 
 Scenario LoadScenario(const std::string& path) { return ParseScenario(ReadTextFile(path), path); }
@@ -153,8 +189,11 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
     rr.Finish();
   }
   s.behaviour = r.Get<std::string>("behaviour", "a string", "push_aside");
-  s.leg = OneOf(r, "leg", r.Get<std::string>("leg", "a string", "auto"),
-                std::vector<std::string>{"auto", "AL", "AR", "both"});
+  {
+    const std::vector<std::string> choices = {"auto", "AL", "AR", "both"};  // LegChoice's order
+    const std::string leg = OneOf(r, "leg", r.Get<std::string>("leg", "a string", "auto"), choices);
+    s.leg = static_cast<LegChoice>(std::find(choices.begin(), choices.end(), leg) - choices.begin());
+  }
   s.attempts = r.Get<int>("attempts", "an integer", s.attempts);
   if (s.attempts < 1 || s.attempts > 10) r.Fail("attempts", "must be within [1, 10]");
   if (r.Has("overload_threshold")) {
@@ -181,8 +220,8 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   if (r.Has("faults")) s.faults = ReadFaultParams(r.Node("faults"), path, "faults");
   if (r.Has("expect")) {
     MapReader rr(r.Node("expect"), path, "expect", {"outcome", "min_success_rate"});
-    s.expect.outcome = OneOf(rr, "expect.outcome", rr.Get<std::string>("outcome", "a string"),
-                             Outcomes());
+    s.expect.outcome = OutcomeFromName(
+        OneOf(rr, "expect.outcome", rr.Get<std::string>("outcome", "a string"), Outcomes()));
     s.expect.min_success_rate = rr.Get<double>("min_success_rate", "a number", 0.9);
     if (!(s.expect.min_success_rate >= 0 && s.expect.min_success_rate <= 1)) {
       rr.Fail("expect.min_success_rate", "must be within [0, 1]");

@@ -164,7 +164,7 @@ TEST(SweepVariants, CartesianProductOfValidScenarios) {
     EXPECT_EQ(s.name, v.name);
     EXPECT_EQ(s.surface, v.values[0].text);
     EXPECT_DOUBLE_EQ(s.objects[0].mass_kg, v.values[1].number);
-    EXPECT_EQ(s.expect.outcome, "cleared");
+    EXPECT_EQ(s.expect.outcome, legi::scenario::Outcome::kCleared);
     EXPECT_EQ(v.scenario.name, v.name);
   }
   EXPECT_EQ(variants[0].name, "object2_carpet__surface=carpet__mass_kg=0.39");

@@ -46,7 +46,7 @@ class AbortReturn : public ::testing::Test {
                         double x = 0.36, double y = -0.03) {
     StanceController stance(kin_, stance_q_, sp);
     auto view = test::PaperBoxView(ground_z_, x, y);
-    const int leg = legipulation::ChooseLegs("auto", push_aside_, view)[0];
+    const int leg = legipulation::ChooseLegs(scenario::LegChoice::kAuto, push_aside_, view)[0];
     ManipulationParams mp;
     mp.servo.stall_torque_nm = 0;  // ideal servos: no load cap
     ManipulationController ctl(stance, push_aside_, {leg}, view, mp);
@@ -57,7 +57,7 @@ class AbortReturn : public ::testing::Test {
       efforts.fill(0.0);
       if (ctl.phase() == Phase::kMotion) {
         if (motion_start < 0) motion_start = t;
-        if (t - motion_start >= abort_after_s) efforts[leg * 5 + 1] = 4000;  // its coxat
+        if (t - motion_start >= abort_after_s) efforts[JointIndex(leg, 1)] = 4000;  // its coxat
       }
       ControlOutput out = ctl.Tick(t, q, efforts);
       q = out.goals;  // ideal servos: at the goal by the next cycle

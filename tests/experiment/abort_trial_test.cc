@@ -35,7 +35,7 @@ double LargestPeak(const TrialRecord& r) {
 // What the issue of the paper's safety result asks of every obstacle the leg cannot move: the
 // abort, the leg at stance, no servo (stance legs included) above 3400 at any time.
 void ExpectProtected(const TrialRecord& r) {
-  EXPECT_EQ(r.outcome, "overload_abort") << r.note;
+  EXPECT_EQ(r.outcome, scenario::Outcome::kOverloadAbort) << r.note;
   EXPECT_TRUE(r.overload_triggered);
   EXPECT_TRUE(r.leg_at_stance);
   EXPECT_FALSE(r.shutdown);
@@ -93,7 +93,7 @@ TEST(AbortTrial, TheReturnToStanceDoesNotChatter) {
                            ("legi_return_log_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(dir);
   TrialRecord r = RunScenario("scenarios/paper/object2_carpet.yaml", 0, dir);
-  ASSERT_EQ(r.outcome, "cleared");
+  ASSERT_EQ(r.outcome, scenario::Outcome::kCleared);
   auto e = PhaseEfforts(dir + "/timeseries.csv", "return", r.leg);
   ASSERT_GT(e.size(), 200u);
   std::vector<double> change;

@@ -19,41 +19,41 @@ ScoreInput Cleared() {
 }
 
 TEST(Score, EachOutcomeFromItsCause) {
-  EXPECT_EQ(Score(Cleared()), "cleared");
+  EXPECT_EQ(Score(Cleared()), scenario::Outcome::kCleared);
   ScoreInput in = Cleared();
   in.obstacle_at_end = true;
-  EXPECT_EQ(Score(in), "blocked") << "manipulated, the obstacle still in the path";
+  EXPECT_EQ(Score(in), scenario::Outcome::kBlocked) << "manipulated, the obstacle still in the path";
   in.detected = false;
   in.manipulated = false;
-  EXPECT_EQ(Score(in), "not_detected") << "never seen, still in the path";
+  EXPECT_EQ(Score(in), scenario::Outcome::kNotDetected) << "never seen, still in the path";
   in = Cleared();
   in.obstacle_at_start = false;
   in.manipulated = false;
-  EXPECT_EQ(Score(in), "no_obstacle");
+  EXPECT_EQ(Score(in), scenario::Outcome::kNoObstacle);
   in = Cleared();
   in.obstacle_at_end = false;
   in.manipulated = false;
-  EXPECT_EQ(Score(in), "blocked") << "gone from the path without being touched is no clearing";
+  EXPECT_EQ(Score(in), scenario::Outcome::kBlocked) << "gone from the path without being touched is no clearing";
   in = Cleared();
   in.obstacle_at_end = true;
   in.fault_abort = true;
-  EXPECT_EQ(Score(in), "fault_abort");
+  EXPECT_EQ(Score(in), scenario::Outcome::kFaultAbort);
   in.obstacle_at_end = false;
-  EXPECT_EQ(Score(in), "cleared") << "a fault after the obstacle left the path does not undo it";
+  EXPECT_EQ(Score(in), scenario::Outcome::kCleared) << "a fault after the obstacle left the path does not undo it";
 }
 
 TEST(Score, SafetyOutcomesComeFirst) {
   ScoreInput in = Cleared();
   in.overload_abort = true;
-  EXPECT_EQ(Score(in), "overload_abort") << "an abort is reported even if the box moved out";
+  EXPECT_EQ(Score(in), scenario::Outcome::kOverloadAbort) << "an abort is reported even if the box moved out";
   in.fell = true;
-  EXPECT_EQ(Score(in), "fell");
+  EXPECT_EQ(Score(in), scenario::Outcome::kFell);
   in.any_shutdown = true;
-  EXPECT_EQ(Score(in), "shutdown");
+  EXPECT_EQ(Score(in), scenario::Outcome::kShutdown);
   ScoreInput fell = Cleared();
   fell.fell = true;
   fell.any_shutdown = false;
-  EXPECT_EQ(Score(fell), "fell");
+  EXPECT_EQ(Score(fell), scenario::Outcome::kFell);
 }
 
 scenario::Object Box(double along_y, double along_x) {

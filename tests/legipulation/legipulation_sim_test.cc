@@ -138,7 +138,7 @@ class Legipulation : public ::testing::Test {
 
   // settle, then one manipulation of `leg` ("auto" chooses from the box's side) with `params`;
   // a diverging simulation, a MuJoCo warning or a motion past 40 s throws (legi::RunError)
-  Outcome Manipulate(sim::Simulation& sim, const std::string& leg_option,
+  Outcome Manipulate(sim::Simulation& sim, scenario::LegChoice leg_option,
                      const control::ManipulationParams& params) {
     Outcome r;
     JointArray stance_q;
@@ -212,12 +212,12 @@ class Legipulation : public ::testing::Test {
 // goals were limited in acceleration as a servo's profile is, which removed the return's
 // chatter: 5.1 mm since; the paper's real robot: under 20 mm in contact.)
 TEST_F(Legipulation, PushAsideWithNoObjectTracksWithinFiveAndAHalfMillimetres) {
-  for (const char* leg : {"auto", "AR"}) {
-    SCOPED_TRACE(leg);
+  for (scenario::LegChoice leg : {scenario::LegChoice::kAuto, scenario::LegChoice::kAR}) {
+    SCOPED_TRACE(scenario::LegChoiceName(leg));
     auto sim = MakeSim();
     Outcome r = Manipulate(*sim, leg, control::ManipulationParams());
-    Report(leg, r);
-    if (std::string(leg) == "auto") {
+    Report(scenario::LegChoiceName(leg), r);
+    if (leg == scenario::LegChoice::kAuto) {
       EXPECT_EQ(r.leg, kLegAL);
     }
     EXPECT_GT(r.motion_cycles, 100) << "the motion phase ran";
@@ -243,7 +243,7 @@ TEST_F(Legipulation, PushingAFixedWallTripsOverloadAndReturnsToStance) {
   auto sim = MakeSim(wall);
   ASSERT_GE(mj_name2id(sim->model(), mjOBJ_GEOM, "wall"), 0);
   control::ManipulationParams params;
-  Outcome r = Manipulate(*sim, "auto", params);
+  Outcome r = Manipulate(*sim, scenario::LegChoice::kAuto, params);
   Report("wall", r);
   ASSERT_TRUE(r.overload.has_value()) << "pushing a fixed wall did not trip the detector";
   EXPECT_EQ(LegOf(r.overload->joint), r.leg) << "tripped on the manipulating leg";
@@ -264,7 +264,7 @@ TEST_F(Legipulation, PushingAFixedWallTripsOverloadAndReturnsToStance) {
 // its reading crosses.
 TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
   auto free_sim = MakeSim();
-  Outcome free = Manipulate(*free_sim, "auto", control::ManipulationParams());
+  Outcome free = Manipulate(*free_sim, scenario::LegChoice::kAuto, control::ManipulationParams());
   ASSERT_FALSE(free.overload.has_value());
   const int leg = free.leg;
   int tested = 0;
@@ -280,7 +280,7 @@ TEST_F(Legipulation, OverloadThresholdPerJointIsHonoured) {
     params.caution_frac = 1.0;
     params.servo.stall_torque_nm = 0;
     auto sim = MakeSim();
-    Outcome r = Manipulate(*sim, "auto", params);
+    Outcome r = Manipulate(*sim, scenario::LegChoice::kAuto, params);
     ASSERT_TRUE(r.overload.has_value()) << "threshold " << params.overload_threshold[j]
                                         << " under the free-air peak " << peak;
     std::printf("[threshold %s = %.0f (free-air peak %.0f)] overload on %s, effort %.1f at "
@@ -314,17 +314,17 @@ TEST(ChooseLegs, TheObstaclesSideThenTheOtherFrontLegWhenOneIsOut) {
   const int al = kLegAL, ar = kLegAR;
   legipulation::ObstacleView right = BoxView(-0.2), left = BoxView(-0.2);
   left.center_m.y() = 0.03;  // the box's centre left of the middle
-  EXPECT_EQ(legipulation::ChooseLegs("auto", push, right), std::vector<int>{al});
-  EXPECT_EQ(legipulation::ChooseLegs("auto", push, left), std::vector<int>{ar});
+  EXPECT_EQ(legipulation::ChooseLegs(scenario::LegChoice::kAuto, push, right), std::vector<int>{al});
+  EXPECT_EQ(legipulation::ChooseLegs(scenario::LegChoice::kAuto, push, left), std::vector<int>{ar});
   PerLeg<bool> al_out{};
   al_out[al] = true;
-  EXPECT_EQ(legipulation::ChooseLegs("auto", push, right, al_out), std::vector<int>{ar});
-  EXPECT_EQ(legipulation::ChooseLegs("auto", push, left, al_out), std::vector<int>{ar});
-  EXPECT_TRUE(legipulation::ChooseLegs("AL", push, right, al_out).empty());
-  EXPECT_TRUE(legipulation::ChooseLegs("both", push, right, al_out).empty());
+  EXPECT_EQ(legipulation::ChooseLegs(scenario::LegChoice::kAuto, push, right, al_out), std::vector<int>{ar});
+  EXPECT_EQ(legipulation::ChooseLegs(scenario::LegChoice::kAuto, push, left, al_out), std::vector<int>{ar});
+  EXPECT_TRUE(legipulation::ChooseLegs(scenario::LegChoice::kAL, push, right, al_out).empty());
+  EXPECT_TRUE(legipulation::ChooseLegs(scenario::LegChoice::kBoth, push, right, al_out).empty());
   PerLeg<bool> both_out = al_out;
   both_out[ar] = true;
-  EXPECT_TRUE(legipulation::ChooseLegs("auto", push, right, both_out).empty());
+  EXPECT_TRUE(legipulation::ChooseLegs(scenario::LegChoice::kAuto, push, right, both_out).empty());
 }
 
 TEST(OverloadMonitor, PerJointThresholdsOnWatchedLegsOnly) {

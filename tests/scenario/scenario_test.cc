@@ -66,7 +66,7 @@ TEST_F(ScenarioFile, GoodFileGivesSiUnits) {
   EXPECT_DOUBLE_EQ(s.objects[0].HalfY(), 0.15);  // L along the robot's y at yaw 0
   EXPECT_DOUBLE_EQ(s.objects[0].HalfX(), 0.112);
   EXPECT_DOUBLE_EQ(s.objects[0].Height(), 0.115);
-  EXPECT_EQ(s.expect.outcome, "cleared");
+  EXPECT_EQ(s.expect.outcome, Outcome::kCleared);
   EXPECT_DOUBLE_EQ(s.expect.min_success_rate, 0.5);
 }
 

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,8 +38,8 @@ struct TrialRecord {
   std::string file;
   int trial = 0;
   uint64_t seed = 0;
-  std::string expected_outcome;
-  std::string outcome;
+  scenario::Outcome expected_outcome = scenario::Outcome::kCleared;
+  scenario::Outcome outcome = scenario::Outcome::kError;
   bool success = false;
   std::string leg;  // manipulating leg ("AL", "AR", "both"), "" when none
   bool detected = false;
@@ -56,7 +57,7 @@ struct TrialRecord {
   double overload_effort = 0;
   bool leg_at_stance = true;  // the manipulating legs ended at their stance tips
   int attempts = 0;           // manipulations run (a retry follows when the obstacle stays)
-  std::string first_attempt_outcome;
+  std::optional<scenario::Outcome> first_attempt_outcome;  // scored right after it
   bool first_attempt_success = false;
   std::string gl_renderer;
   std::string note; // why the outcome is what it is, for a human
@@ -110,7 +111,7 @@ struct ScoreInput {
   bool obstacle_at_end = false;
   bool detected = true;         // perception reported an obstacle
 };
-std::string Score(const ScoreInput& in);
+scenario::Outcome Score(const ScoreInput& in);
 
 // Does an object's footprint (world pose, in the body frame at start) intersect the corridor?
 bool InCorridor(const scenario::Object& o, const std::array<double, 3>& pose_body,

@@ -11,6 +11,7 @@
 
 #include "legi/common/robot_layout.h"
 #include "legi/scenario/behaviour_spec.h"
+#include "legi/scenario/scenario.h"
 #include "legi/trajectory/trajectory.h"
 
 namespace legi::legipulation {
@@ -22,11 +23,11 @@ struct ObstacleView {
   double ground_z_m = 0;                        // floor height in the body frame
 };
 
-// The leg(s) a behaviour uses: "AL", "AR", "both", or "auto" (the leg on the side the obstacle
-// reaches least into, so that it is swept towards the side it already leans to). Legs marked in
-// `unusable` (a servo that shut down) are not used: "auto" takes the other front leg, and
-// nothing is returned when no leg the option allows is left.
-std::vector<int> ChooseLegs(const std::string& leg_option, const scenario::BehaviourSpec& b,
+// The leg(s) a behaviour uses: AL, AR, both, or auto (the leg on the side the obstacle reaches
+// least into, so that it is swept towards the side it already leans to). Legs marked in
+// `unusable` (a servo that shut down) are not used: auto takes the other front leg, and nothing
+// is returned when no leg the choice allows is left.
+std::vector<int> ChooseLegs(scenario::LegChoice choice, const scenario::BehaviourSpec& b,
                             const ObstacleView& obstacle,
                             const PerLeg<bool>& unusable = {});
 

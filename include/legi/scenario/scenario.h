@@ -45,8 +45,35 @@ struct Randomize {
   double friction_frac = 0.0;  // uniform +- fraction on the surface's object friction
 };
 
+// How a trial can end (docs/outcomes.md). Records and scenarios spell them as OutcomeName does.
+enum class Outcome {
+  kCleared,
+  kOverloadAbort,
+  kFaultAbort,
+  kBlocked,
+  kFell,
+  kShutdown,
+  kNotDetected,
+  kNoObstacle,
+  kError,
+};
+const char* OutcomeName(Outcome o);  // "cleared", "overload_abort", ...
+// every outcome's name, in the order of the enum
+const std::vector<std::string>& Outcomes();
+// the outcome of a name; throws std::invalid_argument for another name
+Outcome OutcomeFromName(const std::string& name);
+
+// Which leg manipulates (the scenario's `leg`).
+enum class LegChoice {
+  kAuto,  // the front leg on the side the obstacle reaches least into
+  kAL,
+  kAR,
+  kBoth,
+};
+const char* LegChoiceName(LegChoice c);  // "auto", "AL", "AR", "both"
+
 struct Expect {
-  std::string outcome = "cleared";
+  Outcome outcome = Outcome::kCleared;
   double min_success_rate = 0.9;
 };
 
@@ -61,7 +88,7 @@ struct Scenario {
   std::vector<Object> objects;
   Randomize randomize;
   std::string behaviour = "push_aside";  // a name in models/behaviours.yaml
-  std::string leg = "auto";
+  LegChoice leg = LegChoice::kAuto;
   // manipulations at most: after each, a fresh look; while the obstacle is still in the path
   // the behaviour runs again from the new key point (beyond the paper, which made one)
   int attempts = 2;
@@ -73,9 +100,6 @@ struct Scenario {
   FaultParams faults;           // injected faults (`faults:`), none by default
   Expect expect;
 };
-
-// Outcomes a trial can end with (docs/outcomes.md).
-const std::vector<std::string>& Outcomes();
 
 // Reads and validates a scenario file. Throws legi::InputError.
 Scenario LoadScenario(const std::string& path);
