@@ -821,7 +821,7 @@ def _synthetic_run(folder, scenario, trial, heavy, rng):
             eff[k + 1] = -load * s if seg == "sweep" else 300.0
             if heavy and seg == "sweep" and over is None and abs(eff[k + 1]) > THRESHOLD:
                 over = (t, eff[k + 1])
-            rows.append([repr(t), "0", phase, seg, "AL"] + ["%g" % v for v in des + act] +
+            rows.append([repr(t), "1", phase, seg, "AL"] + ["%g" % v for v in des + act] +
                         ["%g" % v for v in eff] + ["0"] * 30)
             t += 0.01
     with open(os.path.join(folder, "timeseries.csv"), "w", newline="") as f:

@@ -129,6 +129,17 @@ nlohmann::json TrialRecord::ToJson() const {
   j["key_point_m"] = has_key_point ? vec(key_point_m) : json(nullptr);
   j["key_point_truth_m"] = has_key_point ? vec(key_point_truth_m) : json(nullptr);
   j["key_point_error_m"] = has_key_point ? json(key_point_error_m) : json(nullptr);
+  // each object by name: x and y in metres, yaw in radians (the lists below are the old form)
+  auto named = [&](const std::vector<std::array<double, 3>>& v) {
+    json a = json::array();
+    for (size_t i = 0; i < v.size(); ++i) {
+      a.push_back({{"name", i < object_names.size() ? object_names[i] : ""},
+                   {"x_m", v[i][0]}, {"y_m", v[i][1]}, {"yaw_rad", v[i][2]}});
+    }
+    return a;
+  };
+  j["objects_start"] = named(object_start_m);
+  j["objects_final"] = named(object_final_m);
   j["object_start_m"] = poses(object_start_m);
   j["object_final_m"] = poses(object_final_m);
   j["corridor"] = {{"x_min_m", corridor.x_min_m}, {"x_max_m", corridor.x_max_m},
@@ -236,7 +247,7 @@ class Video : public LoopObserver {
     video_ = std::make_unique<media::TrialVideo>(sim, path);
   }
 
-  int attempt = 0;
+  int attempt = 1;  // from 1, as in the record
 
   // what perception reported and the plan, drawn where perception saw it (torso frame then)
   void ShowPlan(const sim::Simulation& sim, const perception::Detection& det,
@@ -261,7 +272,7 @@ class Video : public LoopObserver {
     }
   }
   void OnCycle(sim::Simulation&, const Cycle& c) override {
-    overlay_.caption = std::string("attempt ") + std::to_string(attempt + 1) + ": " +
+    overlay_.caption = std::string("attempt ") + std::to_string(attempt) + ": " +
                        control::PhaseName(c.out.phase) + (c.ctl.overload() ? " (overload)" : "");
   }
   void AfterStep(sim::Simulation& sim) override { video_->MaybeFrame(sim, overlay_); }
@@ -337,7 +348,7 @@ class TimeSeries : public LoopObserver {
     log_ << "\n";
   }
 
-  int attempt = 0;
+  int attempt = 1;  // from 1, as in the record
 
   void OnCycle(sim::Simulation& sim, const Cycle& c) override {
     log_ << sim.time() << "," << attempt << "," << control::PhaseName(c.out.phase) << ","
@@ -435,6 +446,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
   r_.trial = o.trial;
   r_.seed = TrialSeed(s, o);
   r_.expected_outcome = s.expect.outcome;
+  for (const auto& o : world_.objects) r_.object_names.push_back(o.spec.name);
   camera_.SetFaults(s.faults.camera);
   sim_.servos().SetBusFaults(s.faults.servos.effort_noise_counts, s.faults.servos.dropout_fraction);
   r_.faults_injected = s.faults.any();
@@ -528,7 +540,7 @@ bool TrialRun::Attempt(int attempt) {
   mp.servo = servo_;
   control::ManipulationController ctl(stance_, behaviour_, legs, view, mp);
   if (video_) {
-    video_->attempt = attempt;
+    video_->attempt = attempt + 1;
     video_->ShowPlan(sim_, det, ctl, behaviour_.key_point - 1);
   }
   if (attempt == 0) RecordFirstAttempt(ctl, legs);
@@ -536,7 +548,7 @@ bool TrialRun::Attempt(int attempt) {
     log_ = std::make_unique<TimeSeries>(o_.log_dir, tracking_);
     loop_.Observe(log_.get());
   }
-  if (log_) log_->attempt = attempt;
+  if (log_) log_->attempt = attempt + 1;
 
   manipulated_ = true;
   ++r_.attempts;
@@ -586,7 +598,7 @@ void TrialRun::RecordAttemptEnd(const control::ManipulationController& ctl,
   }
   if (ctl.fault()) {
     const control::FaultEvent& f = *ctl.fault();
-    r_.fault_aborts.push_back({r_.attempts - 1, t0 + f.time_s, JointName(f.joint), f.reason});
+    r_.fault_aborts.push_back({r_.attempts, t0 + f.time_s, JointName(f.joint), f.reason});
   }
   // back at stance: every manipulating tip within 2 cm of its stance tip (a leg with a dead
   // joint may not get back: leg_at_stance says so)

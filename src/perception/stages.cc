@@ -191,6 +191,12 @@ std::array<Eigen::Vector3d, kNumKeyPoints> KeyPoints(const Box& box) {
   return k;
 }
 
+const char* KeyPointName(int k) {
+  static const char* kNames[kNumKeyPoints] = {"front_top_centre", "front_centre", "right_centre",
+                                              "left_centre", "left_back_centre"};
+  return k >= 0 && k < kNumKeyPoints ? kNames[k] : "?";
+}
+
 nlohmann::json Detection::ToJson() const {
   auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
   nlohmann::json j;
@@ -204,9 +210,16 @@ nlohmann::json Detection::ToJson() const {
                  {"yaw_deg", box.yaw_rad * 180.0 / M_PI}};
     j["key_points_m"] = nlohmann::json::array();
     for (const Eigen::Vector3d& k : key_points_m) j["key_points_m"].push_back(vec(k));
+    // the same, each with the paper's number and name
+    j["key_points"] = nlohmann::json::array();
+    for (int k = 0; k < kNumKeyPoints; ++k) {
+      j["key_points"].push_back({{"point", k + 1}, {"name", KeyPointName(k)},
+                                 {"position_m", vec(key_points_m[k])}});
+    }
   } else {
     j["bbox"] = nullptr;
     j["key_points_m"] = nlohmann::json::array();
+    j["key_points"] = nlohmann::json::array();
   }
   j["failed_stage"] = failed_stage;
   j["failure"] = failure;

@@ -71,6 +71,19 @@ TEST(Cli, RunWritesAResultRecord) {
   EXPECT_EQ(j["trial"], 2);
   EXPECT_EQ(j["seed"], 3);  // scenario seed 1 + trial 2
   EXPECT_EQ(j["peak_abs_effort"].size(), 30u);
+  // the objects by name, x and y in metres and the yaw in radians, the same poses as the old
+  // triples
+  for (const char* field : {"objects_start", "objects_final"}) {
+    const std::string old = field == std::string("objects_start") ? "object_start_m"
+                                                                   : "object_final_m";
+    ASSERT_EQ(j[field].size(), 1u) << field;
+    const json& o = j[field][0];
+    EXPECT_EQ(o["name"], "box") << field;
+    EXPECT_EQ(o["x_m"], j[old][0][0]);
+    EXPECT_EQ(o["y_m"], j[old][0][1]);
+    EXPECT_EQ(o["yaw_rad"], j[old][0][2]);
+  }
+  EXPECT_NEAR(j["objects_start"][0]["x_m"].get<double>(), 0.36, 0.05);  // scenario: 360 mm ahead
   EXPECT_FALSE(j["robot_fell"].get<bool>());
   EXPECT_FALSE(j["shutdown"].get<bool>());
   // the one-line summary names the outcome
@@ -434,6 +447,11 @@ TEST(Cli, PerceiveOnAScenarioAndOnARecordedCloud) {
   EXPECT_TRUE(j["detected"].get<bool>());
   for (const char* k : {"bbox", "key_points_m", "stage_ms", "points"}) EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["key_points_m"].size(), 5u);
+  ASSERT_EQ(j["key_points"].size(), 5u);
+  EXPECT_EQ(j["key_points"][0]["point"], 1);
+  EXPECT_EQ(j["key_points"][0]["name"], "front_top_centre");
+  EXPECT_EQ(j["key_points"][4]["name"], "left_back_centre");
+  EXPECT_EQ(j["key_points"][2]["position_m"], j["key_points_m"][2]);
   EXPECT_NEAR(j["bbox"]["center_m"][0].get<double>(), 0.36, 0.02);
   EXPECT_NEAR(j["bbox"]["center_m"][1].get<double>(), -0.03, 0.02);
   EXPECT_TRUE(fs::exists(out + "/cloud/input.pcd"));

@@ -82,6 +82,7 @@ TEST(FaultTrial, AServoThatShutsDownMidMotionAbandonsItSafely) {
   EXPECT_LE(r.fault_aborts[0].time_s, r.injected_shutdown_time_s + 0.021);
   // a servo that is off stays off: no second attempt with it
   EXPECT_EQ(r.attempts, 1);
+  EXPECT_EQ(r.fault_aborts[0].attempt, 1) << "attempts are numbered from 1, as counted";
   EXPECT_EQ(r.first_attempt_outcome, scenario::Outcome::kFaultAbort);
   EXPECT_FALSE(r.overload_triggered);
 }

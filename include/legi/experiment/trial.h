@@ -62,6 +62,7 @@ struct TrialRecord {
   std::string gl_renderer;
   std::string note; // why the outcome is what it is, for a human
   Corridor corridor;
+  std::vector<std::string> object_names;                             // scenario order
   std::vector<std::array<double, 3>> object_start_m, object_final_m;  // body frame at start
   std::map<std::string, double> peak_abs_effort;                     // joint -> |effort|
   bool overload_triggered = false;
@@ -82,7 +83,7 @@ struct TrialRecord {
   std::string injected_shutdown_joint; // the servo the scenario shut down, "" if none
   double injected_shutdown_time_s = 0;
   struct FaultAbort {
-    int attempt = 0;
+    int attempt = 1;  // the manipulation, from 1
     double time_s = 0;
     std::string joint, reason;
   };

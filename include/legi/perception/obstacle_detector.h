@@ -64,6 +64,8 @@ struct Box {
 enum KeyPoint { kFrontTopCentre = 0, kFrontCentre, kRightCentre, kLeftCentre, kLeftBackCentre };
 constexpr int kNumKeyPoints = 5;
 std::array<Eigen::Vector3d, kNumKeyPoints> KeyPoints(const Box& box);
+// "front_top_centre", "front_centre", "right_centre", "left_centre", "left_back_centre"
+const char* KeyPointName(int k);
 
 // The ground plane in the body frame: normal_up . p + offset_m = height of p above the plane.
 struct Plane {
