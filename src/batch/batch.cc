@@ -81,14 +81,22 @@ json Environment() {
 #else
   std::string compiler = "unknown";
 #endif
+  // the renderer is the trials' (each records the one that drew its frames): Summarise fills it
   return {{"legipulate", Version()}, {"mujoco", mujoco}, {"gl_renderer", nullptr},
-          {"compiler", compiler}, {"cpu", cpu}};
+          {"compiler", compiler}, {"cpu", cpu},
+          {"cpu_threads", static_cast<int>(std::thread::hardware_concurrency())}};
 }
 
 json Summarise(const std::vector<scenario::Scenario>& scenarios, const std::vector<json>& records) {
   json out;
   out["version"] = 1;
   out["environment"] = Environment();
+  for (const auto& r : records) {
+    if (r.contains("gl_renderer") && r["gl_renderer"].is_string()) {
+      out["environment"]["gl_renderer"] = r["gl_renderer"];
+      break;
+    }
+  }
   out["scenarios"] = json::array();
   for (const auto& s : scenarios) {
     int n = 0, k = 0, first = 0;
@@ -222,7 +230,7 @@ std::string XmlEscape(const std::string& s) {
 // the exit code
 int FinishBatch(const std::vector<scenario::Scenario>& scenarios, std::vector<json> records,
                 const json& baseline, const std::string& out, const std::string& junit,
-                double wall_time_s) {
+                double wall_time_s, int resumed) {
   // records in a fixed order, whatever the order they finished in
   std::sort(records.begin(), records.end(), [&](const json& a, const json& b) {
     auto ia = std::find_if(scenarios.begin(), scenarios.end(),
@@ -234,6 +242,11 @@ int FinishBatch(const std::vector<scenario::Scenario>& scenarios, std::vector<js
   });
   json results = Summarise(scenarios, records);
   results["wall_time_s"] = wall_time_s;
+  results["trials_resumed"] = resumed;
+  results["trials_run"] = static_cast<int>(records.size()) - resumed;
+  double trial_wall = 0;
+  for (const auto& r : records) trial_wall += r.value("wall_time_s", 0.0);
+  results["trial_wall_time_s"] = trial_wall;
   int name_width = 24;  // the summary's first column: the longest scenario name
   for (const auto& s : scenarios) name_width = std::max(name_width, static_cast<int>(s.name.size()));
 
@@ -370,6 +383,7 @@ int RunBatch(const BatchOptions& o) {
   // the work: every (scenario, trial) of this shard, minus what a resumed batch already has
   std::vector<Job> todo;
   std::vector<json> records;
+  int resumed = 0;  // trials a resumed batch already had
   for (const auto& s : scenarios) {
     int n = o.trials > 0 ? o.trials : s.trials;
     for (int k = 0; k < n; ++k) {
@@ -378,6 +392,7 @@ int RunBatch(const BatchOptions& o) {
       json rec;
       if (o.resume && ReadRecord(job.dir + "/result.json", &rec)) {
         records.push_back(rec);
+        ++resumed;
         continue;
       }
       todo.push_back(job);
@@ -468,7 +483,7 @@ int RunBatch(const BatchOptions& o) {
   }
 
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return FinishBatch(scenarios, records, baseline, o.out, o.junit, wall);
+  return FinishBatch(scenarios, records, baseline, o.out, o.junit, wall, resumed);
 }
 
 int Merge(const std::vector<std::string>& inputs, const std::string& out,
@@ -538,7 +553,8 @@ int Merge(const std::vector<std::string>& inputs, const std::string& out,
   std::vector<json> records;
   for (auto& kv : by_key) records.push_back(kv.second.first);
   fs::create_directories(out);
-  return FinishBatch(scenarios, records, baseline, out, junit, 0.0);
+  return FinishBatch(scenarios, records, baseline, out, junit, 0.0,
+                     static_cast<int>(records.size()));
 }
 
 }  // namespace legi::batch

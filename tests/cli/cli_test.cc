@@ -35,8 +35,11 @@ json ReadJson(const std::string& path) {
 
 // results.json without what differs between runs by nature: wall times, and the perception
 // rate measured on the wall clock
+// a batch's report without what depends on the clock or on how the batch was split into runs
 json Comparable(json j) {
-  j.erase("wall_time_s");
+  for (const char* k : {"wall_time_s", "trial_wall_time_s", "trials_resumed", "trials_run"}) {
+    j.erase(k);
+  }
   for (auto& t : j["trials"]) {
     t.erase("wall_time_s");
     t.erase("perception_hz");
@@ -218,11 +221,22 @@ TEST(Cli, ShardsAndResumeAddUpToTheWholeBatch) {
   Legipulate("batch " + scen + " --trials 4 --shard 0/2 --out " + parts);
   json s0 = ReadJson(parts + "/results.json");
   EXPECT_EQ(s0["trials"].size(), 2u);
+  EXPECT_EQ(s0["trials_run"], 2);
+  EXPECT_EQ(s0["trials_resumed"], 0);
+  EXPECT_TRUE(s0["environment"]["gl_renderer"].is_string()) << s0["environment"];
   for (const auto& t : s0["trials"]) EXPECT_EQ(t["trial"].get<int>() % 2, 0);
   Legipulate("batch " + scen + " --trials 4 --shard 1/2 --resume --out " + parts);
   Result all = Legipulate("batch " + scen + " --trials 4 --resume --out " + parts);
   EXPECT_NE(all.code, 2) << all.output;
-  EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(ReadJson(parts + "/results.json")));
+  const json resumed = ReadJson(parts + "/results.json");
+  EXPECT_EQ(Comparable(ReadJson(whole + "/results.json")), Comparable(resumed));
+  // everything was there: nothing run, the trials' own time still summed
+  EXPECT_EQ(resumed["trials_resumed"], 4);
+  EXPECT_EQ(resumed["trials_run"], 0);
+  double sum = 0;
+  for (const auto& t : resumed["trials"]) sum += t["wall_time_s"].get<double>();
+  EXPECT_DOUBLE_EQ(resumed["trial_wall_time_s"].get<double>(), sum);
+  EXPECT_GT(sum, 1.0);
   // shards run apart (one folder each) and merged give the same report
   std::string d0 = TempDir("shard0"), d1 = TempDir("shard1"), merged = TempDir("merged");
   Legipulate("batch " + scen + " --trials 4 --shard 0/2 --out " + d0);
