@@ -148,6 +148,7 @@ nlohmann::json TrialRecord::ToJson() const {
   j["tip_max_error_m"] = has_tip_error ? json(tip_max_error_m) : json(nullptr);
   j["ik_max_error_m"] = ik_max_error_m;
   j["peak_abs_effort"] = peak_abs_effort;
+  j["peak_abs_reading"] = peak_abs_reading;
   j["overload_triggered"] = overload_triggered;
   if (overload_triggered) {
     j["overload"] = {{"time_s", overload_time_s}, {"joint", overload_joint},
@@ -648,6 +649,7 @@ void TrialRun::Finish() {
   r_.perception_frames = perception_.frames;
   for (int k = 0; k < kJoints; ++k) {
     r_.peak_abs_effort[JointName(k)] = sim_.servos().peak_abs_effort(k);
+    r_.peak_abs_reading[JointName(k)] = sim_.servos().peak_abs_reading(k);
     if (sim_.servos().overload_shutdown(k)) r_.shutdown_joints.push_back(JointName(k));
   }
   // the protective shutdown only: a servo the scenario shut down is a fault, not an overload

@@ -13,6 +13,7 @@ ServoBank::ServoBank(int count, const scenario::ServoConfig& config)
       cycle_peak_(count, 0.0),
       reading_(count, 0.0),
       peak_abs_(count, 0.0),
+      peak_abs_reading_(count, 0.0),
       shutdown_(count, false),
       overload_shutdown_(count, false),
       over_s_(count, 0.0),
@@ -36,6 +37,7 @@ void ServoBank::Reset(const std::vector<double>& positions, uint64_t seed) {
   std::fill(cycle_peak_.begin(), cycle_peak_.end(), 0.0);
   std::fill(reading_.begin(), reading_.end(), 0.0);
   std::fill(peak_abs_.begin(), peak_abs_.end(), 0.0);
+  std::fill(peak_abs_reading_.begin(), peak_abs_reading_.end(), 0.0);
   std::fill(shutdown_.begin(), shutdown_.end(), false);
   std::fill(overload_shutdown_.begin(), overload_shutdown_.end(), false);
   std::fill(over_s_.begin(), over_s_.end(), 0.0);
@@ -113,6 +115,7 @@ void ServoBank::BusCycle(const double* pos) {
     }
     fresh_[i] = true;
     reading_[i] = std::clamp(e, -full, full);
+    peak_abs_reading_[i] = std::max(peak_abs_reading_[i], std::abs(reading_[i]));
     if (pos) position_[i] = pos[i];
   }
 }

@@ -10,6 +10,7 @@
 
 #include <fcntl.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -74,6 +75,20 @@ TEST(Cli, RunWritesAResultRecord) {
   EXPECT_EQ(j["trial"], 2);
   EXPECT_EQ(j["seed"], 3);  // scenario seed 1 + trial 2
   EXPECT_EQ(j["peak_abs_effort"].size(), 30u);
+  // the monitor's view of the same: whole register counts of 4.5 mA, near the true peak
+  ASSERT_EQ(j["peak_abs_reading"].size(), 30u);
+  std::string hardest;
+  double hardest_effort = 0;
+  for (const auto& [joint, reading] : j["peak_abs_reading"].items()) {
+    const double counts = reading.get<double>() / 4.5;
+    EXPECT_NEAR(counts, std::round(counts), 1e-9) << joint;
+    if (j["peak_abs_effort"][joint].get<double>() > hardest_effort) {
+      hardest_effort = j["peak_abs_effort"][joint].get<double>();
+      hardest = joint;
+    }
+  }
+  EXPECT_NEAR(j["peak_abs_reading"][hardest].get<double>(), hardest_effort, 0.2 * hardest_effort)
+      << hardest;
   // the objects by name, x and y in metres and the yaw in radians, the same poses as the old
   // triples
   for (const char* field : {"objects_start", "objects_final"}) {

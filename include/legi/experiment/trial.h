@@ -64,7 +64,8 @@ struct TrialRecord {
   Corridor corridor;
   std::vector<std::string> object_names;                             // scenario order
   std::vector<std::array<double, 3>> object_start_m, object_final_m;  // body frame at start
-  std::map<std::string, double> peak_abs_effort;                     // joint -> |effort|
+  std::map<std::string, double> peak_abs_effort;   // joint -> largest true |effort|, every step
+  std::map<std::string, double> peak_abs_reading;  // joint -> largest |reading| the bus delivered
   bool overload_triggered = false;
   bool shutdown = false;
   std::vector<std::string> shutdown_joints;

@@ -44,6 +44,9 @@ class ServoBank {
   int64_t dropouts() const { return dropouts_; }  // status packets lost since Reset
   double true_effort(int i) const { return effort_[i]; }          // this step, no noise
   double peak_abs_effort(int i) const { return peak_abs_[i]; }    // since Reset, no noise
+  // the largest |reading| delivered since Reset: what the controller's monitor saw (whole
+  // register counts, with the reading's noise and latency)
+  double peak_abs_reading(int i) const { return peak_abs_reading_[i]; }
   // torque off (limp) until Reset: the protective shutdown or a fault (docs/robot.md: as a
   // real Dynamixel until a power cycle)
   bool shutdown(int i) const { return shutdown_[i]; }
@@ -67,6 +70,7 @@ class ServoBank {
   std::vector<std::vector<double>> pipeline_;  // cycle peaks waiting out the reading latency
   std::vector<double> reading_;
   std::vector<double> peak_abs_;
+  std::vector<double> peak_abs_reading_;
   std::vector<bool> shutdown_, overload_shutdown_;
   std::vector<double> over_s_;        // second: how long the load has been at shutdown level
   std::vector<double> position_;
