@@ -205,8 +205,10 @@ nlohmann::json Detection::ToJson() const {
 
   // the obstacle
   if (detected) {
+    // size_m is [x, y, z] of the box's frame; the same by name, as a scenario's size_mm map
     j["bbox"] = {{"center_m", vec(box.center_m)},
                  {"size_m", vec(box.size_m)},
+                 {"size_named_m", {{"x", box.size_m.x()}, {"y", box.size_m.y()}, {"z", box.size_m.z()}}},
                  {"yaw_deg", box.yaw_rad * 180.0 / M_PI}};
     j["key_points_m"] = nlohmann::json::array();
     for (const Eigen::Vector3d& k : key_points_m) j["key_points_m"].push_back(vec(k));

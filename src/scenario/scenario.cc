@@ -23,7 +23,18 @@ Object ReadObject(const YAML::Node& node, const std::string& file, const std::st
   OneOf(r, r.Key("shape"), shape, std::vector<std::string>{"box", "cylinder", "sphere"});
   o.shape = shape == "box" ? Shape::kBox : shape == "cylinder" ? Shape::kCylinder : Shape::kSphere;
   if (!r.Has("size_mm")) r.Fail(r.Key("size_mm"), "missing (required)");
-  std::vector<double> size = Numbers(r, r.Node("size_mm"), r.Key("size_mm"));
+  std::vector<double> size;
+  if (r.Node("size_mm").IsMap()) {
+    // a box by named axes of the object's frame (the robot's at yaw 0): x the depth the robot
+    // sees, y across the path, z up; the list form is [y, x, z]
+    if (o.shape != Shape::kBox) r.Fail(r.Key("size_mm"), "named axes {x, y, z} are for a box");
+    MapReader s(r.Node("size_mm"), file, r.Key("size_mm"), {"x", "y", "z"});
+    for (const char* axis : {"y", "x", "z"}) {
+      size.push_back(Finite(s, s.Key(axis), s.Get<double>(axis, "a number")));
+    }
+  } else {
+    size = Numbers(r, r.Node("size_mm"), r.Key("size_mm"));
+  }
   size_t want = o.shape == Shape::kBox ? 3 : o.shape == Shape::kCylinder ? 2 : 1;
   if (size.size() != want) {
     r.Fail(r.Key("size_mm"), "a " + shape + " needs " + std::to_string(want) + " values, got " +

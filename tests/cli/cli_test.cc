@@ -481,6 +481,9 @@ TEST(Cli, PerceiveOnAScenarioAndOnARecordedCloud) {
   EXPECT_EQ(j["key_points"][0]["name"], "front_top_centre");
   EXPECT_EQ(j["key_points"][4]["name"], "left_back_centre");
   EXPECT_EQ(j["key_points"][2]["position_m"], j["key_points_m"][2]);
+  EXPECT_EQ(j["bbox"]["size_named_m"]["x"], j["bbox"]["size_m"][0]);
+  EXPECT_EQ(j["bbox"]["size_named_m"]["y"], j["bbox"]["size_m"][1]);
+  EXPECT_EQ(j["bbox"]["size_named_m"]["z"], j["bbox"]["size_m"][2]);
   EXPECT_NEAR(j["bbox"]["center_m"][0].get<double>(), 0.36, 0.02);
   EXPECT_NEAR(j["bbox"]["center_m"][1].get<double>(), -0.03, 0.02);
   EXPECT_TRUE(fs::exists(out + "/cloud/input.pcd"));

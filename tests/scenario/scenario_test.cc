@@ -70,6 +70,28 @@ TEST_F(ScenarioFile, GoodFileGivesSiUnits) {
   EXPECT_DOUBLE_EQ(s.expect.min_success_rate, 0.5);
 }
 
+// a box's size by named axes is the same box as the list [y, x, z]
+TEST_F(ScenarioFile, ABoxSizeByNamedAxesIsTheListInItsOrder) {
+  std::string text = kGood;
+  const std::string list = "size_mm: [300, 224, 115]";
+  text.replace(text.find(list), list.size(), "size_mm: {x: 224, y: 300, z: 115}");
+  const Scenario named = LoadScenario(Write(text));
+  const Scenario listed = LoadScenario(Write(kGood));
+  ASSERT_EQ(named.objects.size(), 1u);
+  EXPECT_EQ(named.objects[0].size_m, listed.objects[0].size_m);
+  EXPECT_DOUBLE_EQ(named.objects[0].HalfX(), 0.112);  // depth along x
+  EXPECT_DOUBLE_EQ(named.objects[0].HalfY(), 0.15);   // across the path
+  text.replace(text.find("x: 224"), 6, "depth: 224");
+  EXPECT_NE(Error(text).find("objects[0].size_mm.depth: unknown key"), std::string::npos)
+      << Error(text);
+  std::string cylinder = kGood;
+  cylinder.replace(cylinder.find("shape: box"), 10, "shape: cylinder");
+  cylinder.replace(cylinder.find(list), list.size(), "size_mm: {x: 224, y: 300, z: 115}");
+  EXPECT_NE(Error(cylinder).find("objects[0].size_mm: named axes {x, y, z} are for a box"),
+            std::string::npos)
+      << Error(cylinder);
+}
+
 struct Bad {
   const char* what;
   std::string from, to;  // replace in kGood
