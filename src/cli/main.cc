@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -194,7 +195,25 @@ int main(int argc, char** argv) {
       }
       legi::perception::Detection d;
       if (!p_cloud.empty()) {
+        // what the cloud was placed and cropped with, said beside the result
+        const legi::perception::CameraPose pose = p_pose.empty()
+                                                      ? legi::perception::WeaverD435Pose()
+                                                      : legi::perception::ParseCameraPose(p_pose);
+        const legi::perception::Workspace w =
+            p_workspace.empty() ? legi::scenario::PerceptionParams().workspace
+                                : legi::perception::ParseWorkspace(p_workspace);
         d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save);
+        std::fprintf(stderr,
+                     "perceive: camera pose %.3f %.3f %.3f m, roll %.1f pitch %.1f yaw %.1f deg "
+                     "(the camera's body frame, x forward y left z up, in the robot's body "
+                     "frame)%s\n"
+                     "perceive: workspace x %.3f..%.3f y %.3f..%.3f z %.3f..%.3f m (body "
+                     "frame)%s\n",
+                     pose.x_m, pose.y_m, pose.z_m, pose.roll_rad * 180 / M_PI,
+                     pose.pitch_rad * 180 / M_PI, pose.yaw_rad * 180 / M_PI,
+                     p_pose.empty() ? " [Weaver's D435 mount]" : "", w.x_min_m, w.x_max_m,
+                     w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m,
+                     p_workspace.empty() ? " [the default]" : "");
       } else {
         if (!p_pose.empty()) {
           throw legi::InputError("--camera-pose", "", "only with --cloud (a scenario has its camera)");
@@ -202,6 +221,7 @@ int main(int argc, char** argv) {
         d = legi::experiment::PerceiveScenario(legi::scenario::LoadScenario(p_scenario),
                                                p_workspace, p_save);
       }
+      for (const std::string& w : d.warnings) std::fprintf(stderr, "perceive: warning: %s\n", w.c_str());
       std::string text = d.ToJson().dump(2) + "\n";
       if (p_out.empty()) {
         std::fputs(text.c_str(), stdout);

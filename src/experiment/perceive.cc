@@ -27,6 +27,7 @@ perception::Detection PerceiveScenario(const scenario::Scenario& s, const std::s
 
   perception::ObstacleDetector detector(params);
   perception::Detection d = detector.Detect(frame);
+  d.warnings = perception::WorkspaceWarnings(d, params.workspace, params.voxel_leaf_m);
   if (!save_cloud_dir.empty()) {
     perception::SaveInputCloud(perception::CloudFromDepth(frame), save_cloud_dir);
   }

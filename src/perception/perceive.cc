@@ -100,6 +100,41 @@ Workspace ParseWorkspace(const std::string& text, const std::string& option) {
   return w;
 }
 
+std::vector<std::string> WorkspaceWarnings(const Detection& d, const Workspace& w,
+                                           double margin_m) {
+  std::vector<std::string> out;
+  if (!d.detected) return out;
+  // the box's footprint corners and its top, body frame
+  const Box& b = d.box;
+  const double c = std::cos(b.yaw_rad), s = std::sin(b.yaw_rad);
+  double x_lo = 1e300, x_hi = -1e300, y_lo = 1e300, y_hi = -1e300;
+  for (double u : {-0.5, 0.5}) {
+    for (double v : {-0.5, 0.5}) {
+      const double x = b.center_m.x() + c * u * b.size_m.x() - s * v * b.size_m.y();
+      const double y = b.center_m.y() + s * u * b.size_m.x() + c * v * b.size_m.y();
+      x_lo = std::min(x_lo, x);
+      x_hi = std::max(x_hi, x);
+      y_lo = std::min(y_lo, y);
+      y_hi = std::max(y_hi, y);
+    }
+  }
+  const double top = b.center_m.z() + 0.5 * b.size_m.z();
+  auto warn = [&](const char* limit, double value) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "the box reaches the workspace's %s (%.3f m): the object may be cut there; "
+                  "widen the workspace (--workspace) to see all of it",
+                  limit, value);
+    out.push_back(line);
+  };
+  if (x_lo <= w.x_min_m + margin_m) warn("x_min", w.x_min_m);
+  if (x_hi >= w.x_max_m - margin_m) warn("x_max", w.x_max_m);
+  if (y_lo <= w.y_min_m + margin_m) warn("y_min", w.y_min_m);
+  if (y_hi >= w.y_max_m - margin_m) warn("y_max", w.y_max_m);
+  if (top >= w.z_max_m - margin_m) warn("z_max", w.z_max_m);
+  return out;
+}
+
 void SaveInputCloud(const Cloud& cloud, const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -120,6 +155,7 @@ Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pos
   // detect, then save the input as it was read
   ObstacleDetector detector(params);
   Detection detection = detector.Detect(cloud, BodyFromOptical(pose));
+  detection.warnings = WorkspaceWarnings(detection, params.workspace, params.voxel_leaf_m);
   if (!save_cloud_dir.empty()) SaveInputCloud(cloud, save_cloud_dir);
   return detection;
 }

@@ -225,6 +225,7 @@ nlohmann::json Detection::ToJson() const {
   }
   j["failed_stage"] = failed_stage;
   j["failure"] = failure;
+  j["warnings"] = warnings;
 
   // how each stage went
   j["stage_ms"] = nlohmann::json::object();

@@ -464,6 +464,36 @@ TEST(Cli, BadModelAndReferenceFilesExitTwoNamingTheFile) {
   }
 }
 
+// the shipped capture of bottles on carpet, its camera 0.47 m above the floor and pitched 35 deg
+// down: placed with the camera's height above the floor as its z, the default workspace (z up to
+// 0.10 m in a body frame 0.215 m above the floor) cuts the 0.21 m bottle and perceive says so;
+// placed as on the robot (camera 0.255 m above the body origin, the floor 0.215 m below it) the
+// bottle is whole and nothing is said. The pose and workspace used are printed either way.
+TEST(Cli, PerceiveSaysItsPoseAndWorkspaceAndWarnsOfACutObject) {
+  const std::string pcd = legi::test::Source("tests/data/real/milk_cartoon_all_small_clorox.pcd");
+  std::string out = TempDir("perceive_cut");
+  fs::create_directories(out);
+  Result cut = Legipulate("perceive --cloud " + pcd + " --camera-pose \"0 0 0.47 0 35 0\" --out " +
+                          out + "/cut.json");
+  ASSERT_EQ(cut.code, 0) << cut.output;
+  EXPECT_NE(cut.output.find("perceive: camera pose 0.000 0.000 0.470 m, roll 0.0 pitch 35.0"),
+            std::string::npos) << cut.output;
+  EXPECT_NE(cut.output.find("perceive: workspace x 0.200..0.650 y -0.350..0.350 z -0.300..0.100 m"),
+            std::string::npos) << cut.output;
+  EXPECT_NE(cut.output.find("warning: the box reaches the workspace's z_max (0.100 m)"),
+            std::string::npos) << cut.output;
+  json jc = ReadJson(out + "/cut.json");
+  ASSERT_EQ(jc["warnings"].size(), 1u) << jc["warnings"];
+  EXPECT_LT(jc["bbox"]["size_m"][2].get<double>(), 0.15) << "the crop cut the bottle";
+  Result whole = Legipulate("perceive --cloud " + pcd + " --camera-pose \"0 0 0.255 0 35 0\" --out " +
+                            out + "/whole.json");
+  ASSERT_EQ(whole.code, 0) << whole.output;
+  EXPECT_EQ(whole.output.find("warning"), std::string::npos) << whole.output;
+  json jw = ReadJson(out + "/whole.json");
+  EXPECT_TRUE(jw["warnings"].empty());
+  EXPECT_NEAR(jw["bbox"]["size_m"][2].get<double>(), 0.21, 0.02) << "the whole bottle";
+}
+
 TEST(Cli, PerceiveOnAScenarioAndOnARecordedCloud) {
   std::string out = TempDir("perceive");
   fs::create_directories(out);

@@ -115,6 +115,8 @@ struct Detection {
   std::vector<Stage> stages;
   double total_ms = 0.0;
   std::string pipeline;  // "legi" or "reference"
+  // for a person: the workspace limits the box reaches (perceive fills them: WorkspaceWarnings)
+  std::vector<std::string> warnings;
 
   // the `perceive` JSON (docs/records.md): detected, bbox {center_m, size_m, yaw_deg},
   // key_points_m, stage_ms, points, failed_stage, failure, ground_plane, clusters, counts.

@@ -39,6 +39,12 @@ Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pos
                       const std::string& workspace, PerceptionParams params,
                       const std::string& save_cloud_dir = "");
 
+// One line for each workspace limit the detected box reaches within margin_m (a voxel): the
+// crop may have cut the object there, and its box and key points with it. Empty when nothing
+// was detected or the box is clear of every limit.
+std::vector<std::string> WorkspaceWarnings(const Detection& d, const Workspace& w,
+                                           double margin_m);
+
 // Writes `cloud` as dir/input.pcd, creating dir (for `perceive --save-cloud DIR`).
 void SaveInputCloud(const Cloud& cloud, const std::string& dir);
 
