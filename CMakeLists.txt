@@ -80,3 +80,29 @@ endif()
 if(LEGI_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Installing (cmake --install build --prefix P): the program in P/bin, the data it reads
+# (models/, scenarios/), the docs and the tools in P/share/legipulate; the installed program finds
+# them relative to itself (src/common/paths.cc), LEGI_ROOT still overrides.
+include(GNUInstallDirs)
+install(TARGETS legipulate RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY models scenarios docs DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate)
+install(DIRECTORY tools/ DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate/tools
+        USE_SOURCE_PERMISSIONS PATTERN "__pycache__" EXCLUDE)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate)
+
+# A Debian package of the installed files (cd build && cpack -G DEB): the shared libraries'
+# packages found by dpkg-shlibdeps, ffmpeg (videos) and python3-matplotlib (figures) beside them
+set(CPACK_PACKAGE_NAME legipulate)
+set(CPACK_PACKAGE_VENDOR "legipulate developers")
+set(CPACK_PACKAGE_CONTACT "legipulate developers <legipulate@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Simulation testbed for obstacle legipulation with a hexapod robot (MuJoCo, OSMesa, PCL)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "ffmpeg")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_GENERATOR DEB)
+include(CPack)

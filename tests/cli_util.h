@@ -18,11 +18,9 @@ struct Result {
   std::string output;  // stdout and stderr
 };
 
-// `env`: what goes before the program on its command line, e.g. "LEGI_ROOT=/tmp/x" or
-// "cd DIR &&"
-inline Result Legipulate(const std::string& args, const std::string& env = "") {
-  std::string cmd = (env.empty() ? "" : env + " ") + std::string(LEGI_BINARY_DIR) +
-                    "/legipulate " + args + " 2>&1";
+// a shell command line, its stdout and stderr together
+inline Result Shell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -30,6 +28,13 @@ inline Result Legipulate(const std::string& args, const std::string& env = "") {
   while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
   int status = pclose(p);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// `env`: what goes before the program on its command line, e.g. "LEGI_ROOT=/tmp/x" or
+// "cd DIR &&"
+inline Result Legipulate(const std::string& args, const std::string& env = "") {
+  return Shell((env.empty() ? "" : env + " ") + std::string(LEGI_BINARY_DIR) + "/legipulate " +
+               args);
 }
 
 // a folder of this test process's own, empty (two test runs at once must not share folders)

@@ -464,6 +464,35 @@ TEST(Cli, BadModelAndReferenceFilesExitTwoNamingTheFile) {
   }
 }
 
+// `cmake --install` puts the program in P/bin and its data in P/share/legipulate; run from
+// another folder, with no LEGI_ROOT, the installed program reads its own copy of the models
+TEST(Cli, TheInstalledProgramRunsAPaperScenarioFromAnotherFolder) {
+  const std::string prefix = TempDir("installed"), elsewhere = TempDir("elsewhere");
+  fs::create_directories(elsewhere);
+  Result install = legi::test::Shell("cmake --install " + std::string(LEGI_BINARY_DIR) +
+                                     " --prefix " + prefix);
+  ASSERT_EQ(install.code, 0) << install.output;
+  const std::string bin = prefix + "/bin/legipulate", share = prefix + "/share/legipulate";
+  ASSERT_TRUE(fs::exists(bin));
+  for (const char* f : {"models/weaver/weaver.xml", "models/surfaces.yaml",
+                        "scenarios/paper/object1_carpet.yaml", "docs/scenario.md",
+                        "tools/plot_results.py"}) {
+    EXPECT_TRUE(fs::exists(share + "/" + f)) << f;
+  }
+  Result run = legi::test::Shell("cd " + elsewhere + " && env -u LEGI_ROOT " + bin + " run " +
+                                 share + "/scenarios/paper/object1_carpet.yaml --out out");
+  EXPECT_EQ(run.code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(elsewhere + "/out/result.json")) << run.output;
+  // its own copy: a surfaces file broken there is the one it names
+  std::ofstream(share + "/models/surfaces.yaml") << "surfaces: [\n";
+  Result broken = legi::test::Shell("cd " + elsewhere + " && env -u LEGI_ROOT " + bin + " run " +
+                                    share + "/scenarios/paper/object1_carpet.yaml --out out2");
+  EXPECT_EQ(broken.code, 2) << broken.output;
+  EXPECT_NE(broken.output.find(fs::canonical(share).string() + "/models/surfaces.yaml"),
+            std::string::npos)
+      << broken.output;
+}
+
 // the shipped capture of bottles on carpet, its camera 0.47 m above the floor and pitched 35 deg
 // down: placed with the camera's height above the floor as its z, the default workspace (z up to
 // 0.10 m in a body frame 0.215 m above the floor) cuts the 0.21 m bottle and perceive says so;

@@ -5,7 +5,8 @@
 
 namespace legi {
 
-// The project root: $LEGI_ROOT if set, else the source tree this binary was built from.
+// The project root: $LEGI_ROOT if set; else P/share/legipulate when the program is P/bin/legipulate
+// of an installed tree (cmake --install); else the source tree this binary was built from.
 std::string ProjectRoot();
 
 // ProjectRoot() + "/" + relative
