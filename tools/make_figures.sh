@@ -3,13 +3,15 @@
 #
 #   tools/make_figures.sh            # 5 trials each of Objects 1-3 on carpet, 10 per paper scenario
 #   TRIALS=10 TABLE_TRIALS=20 JOBS=2 tools/make_figures.sh
+#   tools/make_figures.sh --out DIR  # everything into DIR instead of results/figures
 #
 # Builds legipulate in build-plots/ (Release) unless LEGIPULATE names a binary, runs
 #   legipulate run scenarios/paper/<scenario>.yaml --trial K --out D --log D
-# with D = results/figures/runs/<scenario>/<K> (result.json and timeseries.csv side by side),
-# runs `legipulate batch scenarios/paper --trials TABLE_TRIALS` into results/figures/batch/ for
-# the table, and calls tools/plot_results.py to write results/figures/*.png, success_table.md and
-# summary.md. The runs and the batch folder are not committed (results/figures/.gitignore).
+# with D = OUT/runs/<scenario>/<K> (result.json and timeseries.csv side by side), runs
+# `legipulate batch scenarios/paper --trials TABLE_TRIALS` into OUT/batch/ for the table, and
+# calls tools/plot_results.py to write OUT/*.png (each with a .pdf and an .svg beside it),
+# success_table.md and summary.md. OUT is results/figures unless --out says otherwise; there the
+# runs, the batch folder and the SVGs are not committed (results/figures/.gitignore).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,6 +20,13 @@ TABLE_TRIALS=${TABLE_TRIALS:-10}
 JOBS=${JOBS:-2}
 SCENARIOS=${SCENARIOS:-"object1_carpet object2_carpet object3_carpet"}
 OUT=results/figures
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --out) [[ $# -ge 2 ]] || { echo "make_figures.sh: --out needs a folder" >&2; exit 2; }
+           OUT=$2; shift 2 ;;
+    *) echo "make_figures.sh: unknown argument '$1' (only --out DIR)" >&2; exit 2 ;;
+  esac
+done
 PYTHON=${PYTHON:-/usr/bin/python3}
 
 if [[ -z "${LEGIPULATE:-}" ]]; then

@@ -71,7 +71,22 @@ SHUTDOWN = 3500.0  # the paper's protective shutdown of the Dynamixels
 PHASES = [("A", "shift"), ("B", "to safe pose"), ("C", "push aside"), ("D", "return")]
 GRID = 400  # samples per normalised phase (a phase has 100-1600 control cycles)
 PNG_META = {"Software": None}  # no matplotlib version in the PNG: reproducible files
+# the same for the vector copies: no creation date, no version
+VECTOR_META = {".pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+               ".svg": {"Creator": None, "Date": None}}
 DPI = 100
+# the effort is the servo's present current in mA; torque = kt * current (models/weaver/servos.yaml
+# torque_constant_nm_per_a, the MX-106's at 12 V), for the second axis in N m
+KT_NM_PER_A = 1.615
+
+
+def torque_axis(ax):
+    """A right-hand axis in N m beside an effort axis in mA."""
+    sec = ax.secondary_yaxis("right", functions=(lambda ma: ma * KT_NM_PER_A / 1000.0,
+                                                 lambda nm: nm * 1000.0 / KT_NM_PER_A))
+    sec.set_ylabel("N m (kt %.3f N m/A)" % KT_NM_PER_A, fontsize=8)
+    sec.tick_params(labelsize=8)
+    return sec
 
 REQUIRED = (["sim_time", "attempt", "phase", "segment", "leg"] +
             ["desired_" + a for a in "xyz"] + ["actual_" + a for a in "xyz"] +
@@ -315,9 +330,13 @@ def nan_stats(stack):
 
 
 def save(fig, path):
+    """The figure as PNG at `path`, and as PDF and SVG beside it."""
     fig.savefig(path, dpi=DPI, metadata=PNG_META)
+    stem = os.path.splitext(path)[0]
+    for ext, meta in VECTOR_META.items():
+        fig.savefig(stem + ext, metadata=meta)
     plt.close(fig)
-    print("wrote " + path)
+    print("wrote %s (and %s.pdf, %s.svg)" % (path, os.path.basename(stem), os.path.basename(stem)))
 
 
 def fig8(runs, obj2, obj3, path, summary):
@@ -378,6 +397,8 @@ def fig8(runs, obj2, obj3, path, summary):
                              ", leg " + "/".join(sorted({r.leg for r in sel})) if sel else ""))
             if col == 0:
                 ax.set_ylabel("%s effort (mA)" % JOINT_LABEL[joint])
+            if col == 1:
+                torque_axis(ax)
             if row == 1:
                 ax.set_xlabel("time since manipulation start (s)")
             ax.grid(True, lw=0.3)
@@ -424,6 +445,7 @@ def fig9(runs, obj1, path, summary):
                         label="\u00b11 standard deviation")
         ax.plot(x, mean, color="#4b0f7a", lw=1.5, label="mean")
         ax.set_ylabel("%s\neffort (mA)" % JOINT_LABEL[joint])
+        torque_axis(ax)
         ax.grid(True, lw=0.3)
         decorate_phases(ax, labels=False)
         peak_any = max(np.nanmax(np.abs(r.effort(joint))) for r in sel)
@@ -434,11 +456,11 @@ def fig9(runs, obj1, path, summary):
                      ha="center", fontsize=12, fontweight="bold")
     decorate_phases(axes[-1], durations)
     axes[-1].set_xlabel("time normalised per phase (labels: mean phase duration)")
-    fig.legend(*axes[0].get_legend_handles_labels(), loc="upper right", fontsize=8, ncol=2,
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", fontsize=10, ncol=2,
                frameon=False)
     fig.suptitle("Manipulating leg's joint efforts, Object 1 (%s, %d trials, leg %s; "
                  "paper Figure 9)" % (obj1, len(sel), "/".join(sorted({r.leg for r in sel}))))
-    fig.tight_layout(rect=(0, 0, 1, 0.985))
+    fig.tight_layout(rect=(0, 0.035, 1, 0.985))
     save(fig, path)
     summary.append("")
 
@@ -468,7 +490,7 @@ def fig12(runs, objs, path, summary):
         durations = np.nanmean(np.array([normalised(r, r.t)[1] for r in sel]), axis=0)
         peaks = []
         for a in "xyz":
-            stack = [normalised(r, r.cols["desired_" + a] - r.cols["actual_" + a])[0]
+            stack = [1000.0 * normalised(r, r.cols["desired_" + a] - r.cols["actual_" + a])[0]
                      for r in sel]
             mean, std, n = nan_stats(stack)
             ax.fill_between(x[shown], (mean - std)[shown], (mean + std)[shown], color=colors[a],
@@ -494,15 +516,15 @@ def fig12(runs, objs, path, summary):
                 name, r.trial, (r.result or {}).get("attempts", "?"), ok.max(), ok.mean(), where,
                 "%.4f" % rms if rms is not None else "n/a"))
         pooled = np.concatenate(all_norms) if all_norms else np.array([np.nan])
-        ax.axhline(0.02, color="0.5", ls=":", lw=1)
-        ax.axhline(-0.02, color="0.5", ls=":", lw=1, label="\u00b10.02 m (paper: largest error)")
+        ax.axhline(20, color="0.5", ls=":", lw=1)
+        ax.axhline(-20, color="0.5", ls=":", lw=1, label="\u00b120 mm (paper: largest error)")
         ax.set_title("%s (%s, %d trials, leg %s)" % (label, name, len(sel),
                                                      "/".join(sorted({r.leg for r in sel}))))
-        ax.text(0.01, 0.03, "largest |mean|: x %.3f, y %.3f, z %.3f m\n"
-                "error norm over all cycles: mean %.4f m, median %.4f m\n"
-                "largest of any trial: %.3f m (trial %s, phase %s)" %
-                (peaks[0], peaks[1], peaks[2], np.mean(pooled), np.median(pooled),
-                 worst[1] if worst else np.nan, worst[0].trial if worst else "?",
+        ax.text(0.01, 0.03, "largest |mean|: x %.1f, y %.1f, z %.1f mm\n"
+                "error norm over all cycles: mean %.1f mm, median %.1f mm\n"
+                "largest of any trial: %.1f mm (trial %s, phase %s)" %
+                (peaks[0], peaks[1], peaks[2], 1000 * np.mean(pooled), 1000 * np.median(pooled),
+                 1000 * worst[1] if worst else np.nan, worst[0].trial if worst else "?",
                  worst[2] if worst else "?"),
                 transform=ax.transAxes, fontsize=8.5,
                 bbox=dict(fc="white", ec="0.7", alpha=0.9))
@@ -510,7 +532,7 @@ def fig12(runs, objs, path, summary):
         ax.set_xlabel("time normalised per phase (labels: mean phase duration)")
         ax.grid(True, lw=0.3)
         ax.legend(loc="upper right", fontsize=8)
-    axes[0].set_ylabel("desired \u2212 actual tip position (m, body frame)")
+    axes[0].set_ylabel("desired \u2212 actual tip position (mm, body frame)")
     fig.suptitle("Mean difference between desired and actual leg tip position, first attempt "
                  "(paper Figure 12)")
     fig.tight_layout()
@@ -602,7 +624,8 @@ def success_table(results_path, md_path, png_path):
     ax.set_ylim(-0.7, len(rows) - 0.3)
     ax.set_xlabel("success rate, Wilson 95%\n(red: the scenario's min_success_rate)")
     ax.grid(True, axis="x", lw=0.3)
-    fig.suptitle("Success rates with Wilson 95%% intervals (%s)" % results_path, fontsize=11)
+    fig.suptitle("Success rates with Wilson 95% intervals (the table: success_table.md)",
+                 fontsize=11)
     fig.tight_layout()
     save(fig, png_path)
 
@@ -886,6 +909,18 @@ def selftest():
             with open(f, "rb") as fh:
                 if fh.read(8) != b"\x89PNG\r\n\x1a\n":
                     failures.append("%s is not a PNG" % f)
+            # the vector copies beside it
+            stem = os.path.splitext(f)[0]
+            for ext, magic in ((".pdf", b"%PDF"), (".svg", b"<?xml")):
+                if not os.path.isfile(stem + ext):
+                    failures.append("%s%s was not written" % (stem, ext))
+                    continue
+                with open(stem + ext, "rb") as fh:
+                    head = fh.read()
+                if not head.startswith(magic):
+                    failures.append("%s%s is not a %s file" % (stem, ext, ext[1:].upper()))
+                if ext == ".pdf" and b"CreationDate" in head:
+                    failures.append("%s.pdf carries its creation date (not reproducible)" % stem)
     with tempfile.TemporaryDirectory(prefix="plot_results_") as tmp:
         runs = os.path.join(tmp, "runs")
         for scen in ("object1_carpet", "object2_carpet", "object3_carpet"):
@@ -948,7 +983,9 @@ def selftest():
             failures.append("plotting a synthetic sweep.json did not return 0")
         for name in ("trip_mass.png", "trip_objects_0_position_mm_1.png"):
             check_png(os.path.join(sweep_out, name))
-        if sorted(os.listdir(sweep_out)) != ["trip_mass.png", "trip_objects_0_position_mm_1.png"]:
+        if sorted(os.listdir(sweep_out)) != sorted(
+                "%s.%s" % (n, e) for n in ("trip_mass", "trip_objects_0_position_mm_1")
+                for e in ("png", "pdf", "svg")):
             failures.append("--sweep wrote %s" % sorted(os.listdir(sweep_out)))
         if main(["--sweep", results, "--out", sweep_out]) != 2:
             failures.append("a results.json given as --sweep did not fail with 2")
