@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Records every trial of the paper, extra and fault scenarios with one binary, or compares two
 # such recordings trial by trial: a refactoring that is meant to leave the behaviour alone must
-# give the same result.json for every trial (the wall-time fields `wall_time_s` and
-# `perception_hz` aside) and the same time series of one run per scenario.
+# give the same result.json for every trial (the fields of the clock, `wall_time_s`,
+# `perception_hz` and `cpu_ms`, aside) and the same time series of one run per scenario.
 #
 #   tools/compare_records.sh record DIR [BINARY [TRIALS]]
 #       runs `BINARY batch` on scenarios/{paper,extra,faults}/*.yaml, TRIALS trials each
@@ -57,7 +57,7 @@ case ${1:-} in
 import json, pathlib, sys
 
 a, b = map(pathlib.Path, sys.argv[1:3])
-WALL = {"wall_time_s", "perception_hz"}
+WALL = {"wall_time_s", "perception_hz", "cpu_ms"}
 
 def records(d):
     out = {}

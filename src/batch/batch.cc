@@ -543,6 +543,7 @@ int Merge(const std::vector<std::string>& inputs, const std::string& out,
       for (json* j : {&a, &b}) {
         j->erase("wall_time_s");
         j->erase("perception_hz");
+        j->erase("cpu_ms");
       }
       if (a != b) {
         throw InputError(e.path().string(), key.first + " trial " + std::to_string(key.second),

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "legi/common/cpu_clock.h"
 #include "legi/common/error.h"
 
 namespace legi::experiment {
@@ -26,7 +27,10 @@ ControlLoop::ControlLoop(sim::Simulation& sim, double bus_period_s)
 
 void ControlLoop::Step() {
   for (LoopObserver* o : observers_) o->BeforeStep(sim_);
-  sim_.Step();
+  {
+    CpuScope cpu(&physics_cpu_ms_);
+    sim_.Step();
+  }
   for (LoopObserver* o : observers_) o->AfterStep(sim_);
   if (sim_.Diverged()) throw RunError("simulation diverged at t=" + std::to_string(sim_.time()));
   std::string w = sim_.Warnings();
@@ -37,7 +41,10 @@ void ControlLoop::Step() {
 void ControlLoop::Stand(double seconds) {
   const int steps = static_cast<int>(std::lround(seconds / sim_.timestep()));
   for (int i = 0; i < steps; ++i) {
-    if (i % bus_steps_ == 0) sim_.BusCycle();
+    if (i % bus_steps_ == 0) {
+      CpuScope cpu(&physics_cpu_ms_);
+      sim_.BusCycle();
+    }
     Step();
   }
 }
@@ -50,10 +57,14 @@ void ControlLoop::Manipulate(control::ManipulationController& ctl, double max_s)
       throw RunError("manipulation did not finish in " + std::to_string(max_s) + " s");
     }
     if (step % bus_steps_ == 0) {
+      const double cpu0 = ThreadCpuMs();
       sim_.BusCycle();
       const control::BusReadings bus = ReadBus(sim_);
+      const double cpu1 = ThreadCpuMs();
       const double t = sim_.time() - t0;
       const control::ControlOutput out = ctl.Tick(t, bus);
+      physics_cpu_ms_ += cpu1 - cpu0;
+      control_cpu_ms_ += ThreadCpuMs() - cpu1;
       const Cycle cycle{t, bus, out, ctl};
       for (LoopObserver* o : observers_) o->OnCycle(sim_, cycle);
       for (int k = 0; k < kJoints; ++k) sim_.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);

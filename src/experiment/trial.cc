@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "legi/common/cpu_clock.h"
 #include "legi/common/error.h"
 #include "legi/common/paths.h"
 #include "legi/control/stance.h"
@@ -169,6 +170,7 @@ nlohmann::json TrialRecord::ToJson() const {
   j["gl_renderer"] = gl_renderer;
   j["sim_time_s"] = sim_time_s;
   j["wall_time_s"] = wall_time_s;
+  j["cpu_ms"] = cpu_ms;
   j["warnings"] = warnings;
   json aborts = json::array();
   for (const auto& a : fault_aborts) {
@@ -219,13 +221,19 @@ class Perception : public LoopObserver {
   std::optional<perception::Detection> latest;  // the newest frame's detection
   int frames = 0;                               // frames processed
   double wall_s = 0;                            // wall time spent rendering and detecting
+  double camera_cpu_ms = 0, perception_cpu_ms = 0;
 
   void BeforeStep(sim::Simulation& sim) override {
     if (!looking || !camera_.Due(sim.time())) return;
     auto t0 = std::chrono::steady_clock::now();
-    std::optional<DepthImage> frame = camera_.MaybeCapture(sim);
+    std::optional<DepthImage> frame;
+    {
+      CpuScope cpu(&camera_cpu_ms);  // render, read back, the sensor's noise and faults
+      frame = camera_.MaybeCapture(sim);
+    }
     // a frame no newer than the last one used is stale (a repeat or a late delivery)
     if (frame && frame->stamp_s > last_stamp_) {
+      CpuScope cpu(&perception_cpu_ms);
       last_stamp_ = frame->stamp_s;
       latest = detector_.Detect(*frame);
       ++frames;
@@ -249,6 +257,7 @@ class Video : public LoopObserver {
   }
 
   int attempt = 1;  // from 1, as in the record
+  double cpu_ms = 0;
 
   // what perception reported and the plan, drawn where perception saw it (torso frame then)
   void ShowPlan(const sim::Simulation& sim, const perception::Detection& det,
@@ -276,7 +285,10 @@ class Video : public LoopObserver {
     overlay_.caption = std::string("attempt ") + std::to_string(attempt) + ": " +
                        control::PhaseName(c.out.phase) + (c.ctl.overload() ? " (overload)" : "");
   }
-  void AfterStep(sim::Simulation& sim) override { video_->MaybeFrame(sim, overlay_); }
+  void AfterStep(sim::Simulation& sim) override {
+    CpuScope cpu(&cpu_ms);
+    video_->MaybeFrame(sim, overlay_);
+  }
   void Finish() { video_->Finish(); }
 
  private:
@@ -350,8 +362,10 @@ class TimeSeries : public LoopObserver {
   }
 
   int attempt = 1;  // from 1, as in the record
+  double cpu_ms = 0;
 
   void OnCycle(sim::Simulation& sim, const Cycle& c) override {
+    CpuScope cpu(&cpu_ms);
     log_ << sim.time() << "," << attempt << "," << control::PhaseName(c.out.phase) << ","
          << c.out.segment << "," << kLegNames[c.ctl.legs()[0]];
     for (int i = 0; i < 3; ++i) log_ << "," << tracking_.desired[i];
@@ -406,6 +420,7 @@ class TrialRun {
   const scenario::Scenario& s_;
   const TrialOptions& o_;
   std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
+  double cpu0_ = ThreadCpuMs();
   TrialRecord r_;
   scenario::BehaviourSpec behaviour_;
   scenario::ServoConfig servo_;
@@ -670,6 +685,7 @@ void TrialRun::Finish() {
 }
 
 TrialRecord TrialRun::Run() {
+  const double setup_ms = ThreadCpuMs() - cpu0_;  // the world, its compilation, GL, the URDF
   Settle();
   Look();
   for (int attempt = 0; attempt < s_.attempts && Attempt(attempt); ++attempt) {
@@ -679,6 +695,18 @@ TrialRecord TrialRun::Run() {
   if (video_) video_->Finish();
   r_.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  // where the trial's CPU went (this thread; ffmpeg, a process of its own, is not in it)
+  auto& cpu = r_.cpu_ms;
+  cpu["setup"] = setup_ms;
+  cpu["physics"] = loop_.physics_cpu_ms();
+  cpu["control"] = loop_.control_cpu_ms();
+  cpu["camera"] = perception_.camera_cpu_ms;
+  cpu["perception"] = perception_.perception_cpu_ms;
+  cpu["recording"] = (video_ ? video_->cpu_ms : 0.0) + (log_ ? log_->cpu_ms : 0.0);
+  double parts = 0;
+  for (const auto& kv : cpu) parts += kv.second;
+  cpu["total"] = ThreadCpuMs() - cpu0_;
+  cpu["other"] = cpu["total"] - parts;
   return r_;
 }
 

@@ -44,6 +44,7 @@ json Comparable(json j) {
   for (auto& t : j["trials"]) {
     t.erase("wall_time_s");
     t.erase("perception_hz");
+    t.erase("cpu_ms");
   }
   return j;
 }
@@ -75,6 +76,25 @@ TEST(Cli, RunWritesAResultRecord) {
   EXPECT_EQ(j["trial"], 2);
   EXPECT_EQ(j["seed"], 3);  // scenario seed 1 + trial 2
   EXPECT_EQ(j["peak_abs_effort"].size(), 30u);
+  // where the CPU went: every stage there, none negative, the parts adding up to the total
+  {
+    const json& cpu = j["cpu_ms"];
+    double parts = 0;
+    for (const char* stage : {"setup", "physics", "control", "camera", "perception", "recording",
+                              "other"}) {
+      ASSERT_TRUE(cpu.contains(stage)) << stage;
+      if (std::string(stage) != "other") EXPECT_GE(cpu[stage].get<double>(), 0.0) << stage;
+      parts += cpu[stage].get<double>();
+    }
+    EXPECT_NEAR(parts, cpu["total"].get<double>(), 1e-6);
+    EXPECT_GT(cpu["physics"].get<double>(), 100.0) << "20 s of 1 ms steps";
+    EXPECT_GT(cpu["perception"].get<double>(), 0.0);
+    EXPECT_GT(cpu["control"].get<double>(), 0.0);
+    // no log or video asked for
+    EXPECT_EQ(cpu["recording"].get<double>(), 0.0);
+    // the thread's time: at most the wall time (one thread), give or take the clocks' grain
+    EXPECT_LE(cpu["total"].get<double>(), 1000 * j["wall_time_s"].get<double>() + 50);
+  }
   // the monitor's view of the same: whole register counts of 4.5 mA, near the true peak
   ASSERT_EQ(j["peak_abs_reading"].size(), 30u);
   std::string hardest;

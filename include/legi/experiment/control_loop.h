@@ -57,6 +57,10 @@ class ControlLoop {
   int bus_steps() const { return bus_steps_; }
   // largest torso tilt from vertical after any step so far, degree
   double max_tilt_deg() const { return max_tilt_deg_; }
+  // CPU time so far, millisecond: the physics steps (the servos' torques included, and the
+  // bus cycles) and the controller's ticks (its IK included); the observers keep their own
+  double physics_cpu_ms() const { return physics_cpu_ms_; }
+  double control_cpu_ms() const { return control_cpu_ms_; }
 
  private:
   void Step();
@@ -64,6 +68,7 @@ class ControlLoop {
   sim::Simulation& sim_;
   int bus_steps_;
   double max_tilt_deg_ = 0;
+  double physics_cpu_ms_ = 0, control_cpu_ms_ = 0;
   std::vector<LoopObserver*> observers_;
 };
 

@@ -74,6 +74,9 @@ struct TrialRecord {
   double torso_drift_m = 0;   // horizontal torso displacement from its settled position
   double sim_time_s = 0;
   double wall_time_s = 0;
+  // CPU time by stage, millisecond: setup, physics, control, camera, perception, recording,
+  // other, total (varies from run to run, as wall_time_s does)
+  std::map<std::string, double> cpu_ms;
   std::string warnings;       // MuJoCo warnings, empty when none
 
   // faults: what the scenario injected and what the controller saw of them
