@@ -55,7 +55,8 @@ print("whole trial         %6.1fx real time (median; %s)" %
 print("ratio               %6.2f  (trial / physics alone; target >= 0.8)" %
       (trial_rtf / physics_rtf))
 print("CPU by stage (median ms of a trial, share of its total):")
-for stage in ("setup", "physics", "control", "camera", "perception", "recording", "other"):
+for stage in ("setup", "physics", "control", "camera_render", "camera_noise", "camera_other",
+              "perception", "recording", "other"):
     ms = statistics.median(cpu.get(stage, [0.0]))
     print("  %-12s %8.1f ms  %5.1f %%" % (stage, ms, 100.0 * ms / total if total else 0.0))
 print("  %-12s %8.1f ms" % ("total", total))

@@ -700,7 +700,10 @@ TrialRecord TrialRun::Run() {
   cpu["setup"] = setup_ms;
   cpu["physics"] = loop_.physics_cpu_ms();
   cpu["control"] = loop_.control_cpu_ms();
-  cpu["camera"] = perception_.camera_cpu_ms;
+  // the camera: its render and read back, its noise, and what is left of its capture (faults)
+  cpu["camera_render"] = camera_.render_cpu_ms();
+  cpu["camera_noise"] = camera_.noise_cpu_ms();
+  cpu["camera_other"] = perception_.camera_cpu_ms - camera_.render_cpu_ms() - camera_.noise_cpu_ms();
   cpu["perception"] = perception_.perception_cpu_ms;
   cpu["recording"] = (video_ ? video_->cpu_ms : 0.0) + (log_ ? log_->cpu_ms : 0.0);
   double parts = 0;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "legi/common/error.h"
+#include "legi/common/cpu_clock.h"
 #include "legi/sensor/d435_noise.h"
 
 namespace legi::sensor {
@@ -108,9 +109,13 @@ DepthImage DepthCamera::Capture(const mjModel* m, mjData* d) {
   image.intrinsics = renderer_.intrinsics();
   image.stamp_s = d->time;
   image.body_from_optical = BodyFromOptical(m, d, renderer_.camera_id(), body_id_);
-  renderer_.Render(m, d, &image.depth_m, params_.rgb ? &rgb_ : nullptr);
+  {
+    CpuScope cpu(&render_cpu_ms_);
+    renderer_.Render(m, d, &image.depth_m, params_.rgb ? &rgb_ : nullptr);
+  }
 
   // every frame its own stream: frame k's noise does not depend on earlier frames' content
+  CpuScope cpu(&noise_cpu_ms_);
   Rng rng(Rng::Mix(seed_, static_cast<uint64_t>(frames_)));
   ApplyD435Noise(params_.noise, rng, &image);
   if (faults_.extra_noise_m > 0) {

@@ -80,10 +80,12 @@ TEST(Cli, RunWritesAResultRecord) {
   {
     const json& cpu = j["cpu_ms"];
     double parts = 0;
-    for (const char* stage : {"setup", "physics", "control", "camera", "perception", "recording",
-                              "other"}) {
+    for (const char* stage : {"setup", "physics", "control", "camera_render", "camera_noise",
+                              "camera_other", "perception", "recording", "other"}) {
       ASSERT_TRUE(cpu.contains(stage)) << stage;
-      if (std::string(stage) != "other") EXPECT_GE(cpu[stage].get<double>(), 0.0) << stage;
+      if (std::string(stage) != "other" && std::string(stage) != "camera_other") {
+        EXPECT_GE(cpu[stage].get<double>(), 0.0) << stage;
+      }
       parts += cpu[stage].get<double>();
     }
     EXPECT_NEAR(parts, cpu["total"].get<double>(), 1e-6);

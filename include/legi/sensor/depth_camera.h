@@ -52,6 +52,10 @@ class DepthCamera {
   // frames captured since construction or Reset
   int64_t frames() const { return frames_; }
   int64_t frames_dropped() const { return dropped_; }
+  // CPU time of the frames captured so far, millisecond: rendering with the depth buffer's read
+  // back, and the sensor's noise model with the extra noise of a fault
+  double render_cpu_ms() const { return render_cpu_ms_; }
+  double noise_cpu_ms() const { return noise_cpu_ms_; }
   int64_t frames_stale() const { return stale_; }
 
  private:
@@ -68,6 +72,7 @@ class DepthCamera {
   Rng fault_rng_;
   std::optional<DepthImage> last_;  // the last delivered frame (for a stale one)
   int64_t dropped_ = 0, stale_ = 0;
+  double render_cpu_ms_ = 0, noise_cpu_ms_ = 0;
 };
 
 // The pose of camera `camera_id`'s optical frame (x right, y down, z forward) in body
