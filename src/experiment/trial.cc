@@ -171,6 +171,7 @@ nlohmann::json TrialRecord::ToJson() const {
   j["sim_time_s"] = sim_time_s;
   j["wall_time_s"] = wall_time_s;
   j["cpu_ms"] = cpu_ms;
+  if (!video.is_null()) j["video"] = video;
   j["warnings"] = warnings;
   json aborts = json::array();
   for (const auto& a : fault_aborts) {
@@ -290,6 +291,7 @@ class Video : public LoopObserver {
     video_->MaybeFrame(sim, overlay_);
   }
   void Finish() { video_->Finish(); }
+  const media::VideoStats& stats() const { return video_->stats(); }
 
  private:
   std::unique_ptr<media::TrialVideo> video_;
@@ -692,7 +694,13 @@ TrialRecord TrialRun::Run() {
   }
   Observe();
   Finish();
-  if (video_) video_->Finish();
+  if (video_) {
+    video_->Finish();
+    const media::VideoStats& v = video_->stats();
+    r_.video = {{"frames", v.frames_written}, {"renders", v.frames_rendered},
+                {"render_wall_ms", v.render_ms}, {"render_cpu_ms", v.render_cpu_ms},
+                {"waiting_for_encoder_ms", v.write_ms}, {"encoder_cpu_s", v.encoder_cpu_s}};
+  }
   r_.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
   // where the trial's CPU went (this thread; ffmpeg, a process of its own, is not in it)

@@ -77,6 +77,7 @@ struct TrialRecord {
   // CPU time by stage, millisecond: setup, physics, control, camera, perception, recording,
   // other, total (varies from run to run, as wall_time_s does)
   std::map<std::string, double> cpu_ms;
+  nlohmann::json video;  // what the video cost, when one was made (null otherwise)
   std::string warnings;       // MuJoCo warnings, empty when none
 
   // faults: what the scenario injected and what the controller saw of them
