@@ -1,3 +1,4 @@
 legi_add_test(experiment_fault_test SOURCES fault_trial_test.cc LIBS legi_experiment)
 legi_add_test(experiment_abort_test SOURCES abort_trial_test.cc LIBS legi_experiment)
 legi_add_test(experiment_score_test SOURCES score_test.cc LIBS legi_experiment)
+legi_add_test(experiment_video_test SOURCES video_trial_test.cc LIBS legi_experiment)
