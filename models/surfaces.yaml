@@ -2,8 +2,7 @@
 #
 # object_friction: a cardboard or plastic object sliding on the floor. The paper orders them
 #   marble < concrete < carpet; docs/robot.md gives typical ranges (marble 0.2-0.3, concrete
-#   0.5-0.6, carpet 0.6-0.8). We take the middle of each range. ("ROBOT.md" in the source lines
-#   below is the project's robot notes, restated in docs/robot.md.)
+#   0.5-0.6, carpet 0.6-0.8). We take the middle of each range.
 # tip_friction: the robot's rubber feet on the floor. Rubber on dry stone and carpet is usually
 #   quoted at 0.6-1.0 (engineering friction tables); we take a lower figure on polished marble.
 #   These only keep standing feet from sliding; the paper gives no figure.
@@ -11,12 +10,12 @@ surfaces:
   carpet:
     object_friction: 0.7
     tip_friction: 1.0
-    source: "ROBOT.md carpet 0.6-0.8 (middle); rubber on carpet ~1.0"
+    source: "docs/robot.md: carpet 0.6-0.8 (middle); rubber on carpet ~1.0"
   concrete:
     object_friction: 0.55
     tip_friction: 0.9
-    source: "ROBOT.md concrete 0.5-0.6 (middle); rubber on dry concrete 0.6-0.85, 0.9 taken"
+    source: "docs/robot.md: concrete 0.5-0.6 (middle); rubber on dry concrete 0.6-0.85, 0.9 taken"
   marble:
     object_friction: 0.25
     tip_friction: 0.7
-    source: "ROBOT.md marble 0.2-0.3 (middle); rubber on polished stone ~0.6-0.8"
+    source: "docs/robot.md: marble 0.2-0.3 (middle); rubber on polished stone ~0.6-0.8"
