@@ -196,13 +196,10 @@ int main(int argc, char** argv) {
       legi::perception::Detection d;
       if (!p_cloud.empty()) {
         // what the cloud was placed and cropped with, said beside the result
-        const legi::perception::CameraPose pose = p_pose.empty()
-                                                      ? legi::perception::WeaverD435Pose()
-                                                      : legi::perception::ParseCameraPose(p_pose);
-        const legi::perception::Workspace w =
-            p_workspace.empty() ? legi::scenario::PerceptionParams().workspace
-                                : legi::perception::ParseWorkspace(p_workspace);
-        d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save);
+        legi::perception::PcdPlacement used;
+        d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save, &used);
+        const legi::perception::CameraPose& pose = used.camera_pose;
+        const legi::perception::Workspace& w = used.workspace;
         std::fprintf(stderr,
                      "perceive: camera pose %.3f %.3f %.3f m, roll %.1f pitch %.1f yaw %.1f deg "
                      "(the camera's body frame, x forward y left z up, in the robot's body "

@@ -35,12 +35,13 @@ std::array<double, 3> ToBody(const std::array<double, 3>& w, const sim::TorsoPos
   return {c * dx + s * dy, -s * dx + c * dy, yaw};
 }
 
-uint64_t TrialSeed(const scenario::Scenario& s, const TrialOptions& o) {
-  return o.seed_given ? o.seed : s.seed + static_cast<uint64_t>(o.trial);
+TrialSeeds SeedsOf(const scenario::Scenario& s, const TrialOptions& o) {
+  return {o.seed_given ? o.seed : s.seed + static_cast<uint64_t>(o.trial)};
 }
 
-sim::WorldSpec TrialWorld(const scenario::Scenario& s, uint64_t seed, const sim::ModelFiles& f) {
-  Rng rng(TrialSeeds{seed}.world());
+sim::WorldSpec TrialWorld(const scenario::Scenario& s, const TrialSeeds& seeds,
+                          const sim::ModelFiles& f) {
+  Rng rng(seeds.world());
   return sim::BuildWorld(s, f, rng);
 }
 
@@ -67,7 +68,7 @@ scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialO
 
 void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
   TrialBehaviour(s, o);
-  sim::WorldSpec world = TrialWorld(s, TrialSeed(s, o), o.files);
+  sim::WorldSpec world = TrialWorld(s, SeedsOf(s, o), o.files);
   sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos));
   sim::CheckPlacement(s, sim);
 }
@@ -388,9 +389,9 @@ class TimeSeries : public LoopObserver {
 
 // checks the objects' placement, resets the simulation to its stance keyframe and returns the
 // stance joint angles
-JointArray AtStance(const scenario::Scenario& s, uint64_t seed, sim::Simulation& sim) {
+JointArray AtStance(const scenario::Scenario& s, const TrialSeeds& seeds, sim::Simulation& sim) {
   sim::CheckPlacement(s, sim);
-  sim.Reset(TrialSeeds{seed}.servos());
+  sim.Reset(seeds.servos());
   JointArray q;
   for (int k = 0; k < kJoints; ++k) q[k] = sim.stance()[k];
   return q;
@@ -421,6 +422,7 @@ class TrialRun {
 
   const scenario::Scenario& s_;
   const TrialOptions& o_;
+  const TrialSeeds seeds_;  // the trial's seed and its streams
   std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
   double cpu0_ = ThreadCpuMs();
   TrialRecord r_;
@@ -448,23 +450,24 @@ class TrialRun {
 TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
     : s_(s),
       o_(o),
+      seeds_(SeedsOf(s, o)),
       behaviour_(TrialBehaviour(s, o)),
       servo_(scenario::LoadServoConfig(o.files.servos)),
-      world_(TrialWorld(s, TrialSeed(s, o), o.files)),
+      world_(TrialWorld(s, seeds_, o.files)),
       sim_(world_, servo_),
       kin_(kinematics::RobotKinematics::FromUrdf(
           (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string())),
-      stance_(kin_, AtStance(s, TrialSeed(s, o), sim_)),
-      camera_(sim_, s.camera, TrialSeeds{TrialSeed(s, o)}.camera()),
+      stance_(kin_, AtStance(s, seeds_, sim_)),
+      camera_(sim_, s.camera, seeds_.camera()),
       loop_(sim_, servo_.bus_period_s),
       perception_(camera_, s.perception),
       faults_(s.faults.servos, r_) {
   r_.scenario = s.name;
   r_.file = s.file;
   r_.trial = o.trial;
-  r_.seed = TrialSeed(s, o);
+  r_.seed = seeds_.trial;
   r_.expected_outcome = s.expect.outcome;
-  for (const auto& o : world_.objects) r_.object_names.push_back(o.spec.name);
+  for (const auto& placed : world_.objects) r_.object_names.push_back(placed.spec.name);
   camera_.SetFaults(s.faults.camera);
   sim_.servos().SetBusFaults(s.faults.servos.effort_noise_counts, s.faults.servos.dropout_fraction);
   r_.faults_injected = s.faults.any();

@@ -408,13 +408,13 @@ struct ObstacleDetector::Impl {
 
     // samples of three voxels; the plane through them must be near level
     Rng rng(p.ground_seed);
-    auto pick = [&](Rng& r) { return static_cast<size_t>(r.UniformInt(n)); };
+    auto pick = [&] { return static_cast<size_t>(rng.UniformInt(n)); };
     Eigen::Vector4f best(0, 0, 1, 0);
     int best_count = 0;
     double needed = p.ground_max_iterations;
     int valid_samples = 0;
     for (int tries = 0; valid_samples < needed && tries < 10 * p.ground_max_iterations; ++tries) {
-      size_t a = pick(rng), b = pick(rng), c = pick(rng);
+      size_t a = pick(), b = pick(), c = pick();
       if (a == b || b == c || a == c) continue;
       Eigen::Vector3f pa(vx[a], vy[a], vz[a]), pb(vx[b], vy[b], vz[b]), pc(vx[c], vy[c], vz[c]);
       Eigen::Vector3f nrm = (pb - pa).cross(pc - pa);

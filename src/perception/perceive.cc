@@ -144,7 +144,7 @@ void SaveInputCloud(const Cloud& cloud, const std::string& dir) {
 
 Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pose,
                       const std::string& workspace, PerceptionParams params,
-                      const std::string& save_cloud_dir) {
+                      const std::string& save_cloud_dir, PcdPlacement* used) {
   // every option first, then the file: bad input writes nothing
   CameraPose pose = camera_pose.empty() ? WeaverD435Pose() : ParseCameraPose(camera_pose);
   if (!workspace.empty()) params.workspace = ParseWorkspace(workspace);
@@ -157,6 +157,7 @@ Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pos
   Detection detection = detector.Detect(cloud, BodyFromOptical(pose));
   detection.warnings = WorkspaceWarnings(detection, params.workspace, params.voxel_leaf_m);
   if (!save_cloud_dir.empty()) SaveInputCloud(cloud, save_cloud_dir);
+  if (used) *used = {pose, params.workspace};
   return detection;
 }
 

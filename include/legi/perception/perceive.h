@@ -34,10 +34,15 @@ Workspace ParseWorkspace(const std::string& text, const std::string& option = "-
 // workspace ("xmin xmax ymin ymax zmin zmax"; empty: params.workspace), runs ObstacleDetector
 // and, when save_cloud_dir is not empty, writes the input cloud as save_cloud_dir/input.pcd.
 // Every option is checked before anything is written. Throws legi::InputError (bad file or
-// option) or legi::RunError (cannot write).
+// option) or legi::RunError (cannot write). When `used` is given, it gets the camera pose and
+// the workspace the cloud was placed and cropped with (the defaults where none was given).
+struct PcdPlacement {
+  CameraPose camera_pose;
+  Workspace workspace;
+};
 Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pose,
                       const std::string& workspace, PerceptionParams params,
-                      const std::string& save_cloud_dir = "");
+                      const std::string& save_cloud_dir = "", PcdPlacement* used = nullptr);
 
 // One line for each workspace limit the detected box reaches within margin_m (a voxel): the
 // crop may have cut the object there, and its box and key points with it. Empty when nothing
