@@ -479,7 +479,7 @@ int RunSweep(const SweepOptions& o) {
   for (const auto& v : o.vary) axes.push_back(ParseVary(v));
   const std::string variants_dir = o.out + "/variants";
   std::vector<Variant> variants = MakeVariants(o.scenario, axes, variants_dir);
-  if (!o.resume) {
+  if (!o.resume && !o.collect) {
     for (const char* earlier : {"variants", "trials", "sweep.json"}) {
       if (fs::exists(o.out + "/" + earlier)) {
         throw InputError(o.out, "--out", "holds an earlier sweep; pass --resume or another --out");
@@ -515,6 +515,9 @@ int RunSweep(const SweepOptions& o) {
   b.shard_count = o.shard_count;
   b.executable = o.executable;
   b.trial_timeout_s = o.trial_timeout_s;
+  b.collect = o.collect;
+  b.validate_only = o.validate_only;
+  b.kind = "sweep";
   b.before_writing = [&](std::vector<scenario::Scenario>& scenarios) {
     for (size_t i = 0; i < variants.size(); ++i) {
       if (!fs::exists(variants[i].file)) WriteFileAtomic(variants[i].file, variants[i].text);
@@ -523,6 +526,7 @@ int RunSweep(const SweepOptions& o) {
     }
   };
   int code = RunBatch(b);
+  if (o.validate_only || code > 1) return code;  // checked only, or stopped by a signal
 
   json results;
   {

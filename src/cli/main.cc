@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,8 @@
 #include <sstream>
 
 #include "legi/batch/batch.h"
+#include "legi/batch/slurm.h"
+#include "legi/batch/status.h"
 #include "legi/batch/sweep.h"
 #include "legi/common/error.h"
 #include "legi/common/paths.h"
@@ -58,6 +61,122 @@ CLI::Validator Positive() {
         return "'" + text + "' is not a number above zero";
       },
       "NUMBER>0");
+}
+
+// batch's options; `full`: also those a Slurm job sets itself (--jobs, --out, --shard,
+// --resume, --collect)
+void AddBatchOptions(CLI::App* c, legi::batch::BatchOptions* bo, std::string* shard, bool full) {
+  c->add_option("scenarios", bo->inputs, "Scenario files or folders")->required();
+  c->add_option("--trials", bo->trials, "Trials per scenario (default: the scenario's)")
+      ->check(AtLeast(1));
+  if (full) {
+    c->add_option("--jobs", bo->jobs, "Parallel worker processes")
+        ->check(AtLeast(1))->capture_default_str();
+    c->add_option("--out", bo->out, "Output folder")->capture_default_str();
+    c->add_option("--shard", *shard, "Run only trials with index % N == K (K/N)");
+    c->add_flag("--resume", bo->resume, "Skip trials already in the output folder");
+    c->add_flag("--collect", bo->collect,
+                "Run no trial: summarise the trials the output folder holds (a job array's merge "
+                "step); a missing trial makes the exit code 1");
+  }
+  c->add_option("--baseline", bo->baseline, "results.json to compare success rates with");
+  c->add_option("--junit", bo->junit, "Write a JUnit XML report");
+  c->add_option("--trial-timeout", bo->trial_timeout_s, "Seconds before a trial is killed")
+      ->check(Positive())->capture_default_str();
+}
+
+void AddSweepOptions(CLI::App* c, legi::batch::SweepOptions* so, std::string* shard, bool full) {
+  c->add_option("scenario", so->scenario, "Base scenario YAML file")->required();
+  c->add_option("--vary", so->vary,
+                "KEY=VALUES: a dotted key of the scenario (objects.0.mass_kg, surface) and "
+                "its values, a,b,c or start:stop:step (stop included when on the grid); "
+                "repeat for the cartesian product")
+      ->required()
+      ->allow_extra_args(false);
+  c->add_option("--trials", so->trials, "Trials per variant (default: the scenario's)")
+      ->check(AtLeast(1));
+  if (full) {
+    c->add_option("--jobs", so->jobs, "Parallel worker processes")
+        ->check(AtLeast(1))->capture_default_str();
+    c->add_option("--out", so->out, "Output folder (variants/, trials/, results.json, "
+                                    "trials.csv, sweep.json)")->capture_default_str();
+    c->add_flag("--resume", so->resume, "Skip trials already in the output folder");
+    c->add_option("--shard", *shard, "Run only trials with index % N == K (K/N)");
+    c->add_flag("--collect", so->collect,
+                "Run no trial: summarise the trials the output folder holds (a job array's merge "
+                "step); a missing trial makes the exit code 1");
+  }
+  c->add_option("--trial-timeout", so->trial_timeout_s, "Seconds before a trial is killed")
+      ->check(Positive())->capture_default_str();
+}
+
+std::string Absolute(const std::string& path) {
+  return std::filesystem::absolute(path).lexically_normal().string();
+}
+
+// `legipulate slurm`: the batch's or sweep's arguments parsed and checked as the command itself
+// would (a bad scenario or option: exit 2, nothing written), then the job written
+int Slurm(legi::batch::SlurmOptions slo, std::vector<std::string> extras) {
+  for (const std::string& a : extras) {
+    for (const char* own : {"--jobs", "--out", "--shard", "--resume", "--collect"}) {
+      if (a == own || a.rfind(std::string(own) + "=", 0) == 0) {
+        throw legi::InputError(own, "", std::string("set by the job itself (") +
+                                            (a.rfind("--jobs", 0) == 0 ? "--cpus-per-task"
+                                                                       : "--out, --shard i/K") +
+                                            "); give it to slurm, not to " + slo.command);
+      }
+    }
+  }
+  CLI::App sub{"legipulate " + slo.command};
+  legi::batch::BatchOptions bo;
+  legi::batch::SweepOptions so;
+  std::string unused;
+  if (slo.command == "batch") {
+    AddBatchOptions(&sub, &bo, &unused, false);
+  } else {
+    AddSweepOptions(&sub, &so, &unused, false);
+  }
+  std::reverse(extras.begin(), extras.end());  // CLI11 takes the arguments last first
+  try {
+    sub.parse(extras);
+  } catch (const CLI::ParseError& e) {
+    throw legi::InputError("slurm " + slo.command, "", e.what());
+  }
+  slo.out = Absolute(slo.out);
+  slo.executable = SelfPath();
+  auto with = [](std::vector<std::string>* args, const char* option, const std::string& value) {
+    args->push_back(option);
+    args->push_back(value);
+  };
+  if (slo.command == "batch") {
+    for (auto& in : bo.inputs) slo.task_args.push_back(Absolute(in));
+    if (bo.trials > 0) with(&slo.task_args, "--trials", std::to_string(bo.trials));
+    if (sub.get_option("--trial-timeout")->count()) {
+      with(&slo.task_args, "--trial-timeout", sub.get_option("--trial-timeout")->as<std::string>());
+    }
+    slo.merge_args = slo.task_args;
+    if (!bo.baseline.empty()) with(&slo.merge_args, "--baseline", Absolute(bo.baseline));
+    if (!bo.junit.empty()) with(&slo.merge_args, "--junit", Absolute(bo.junit));
+    bo.out = slo.out;
+    bo.resume = true;
+    bo.validate_only = true;
+    bo.executable = slo.executable;
+    legi::batch::RunBatch(bo);
+  } else {
+    slo.task_args.push_back(Absolute(so.scenario));
+    for (const auto& v : so.vary) with(&slo.task_args, "--vary", v);
+    if (so.trials > 0) with(&slo.task_args, "--trials", std::to_string(so.trials));
+    if (sub.get_option("--trial-timeout")->count()) {
+      with(&slo.task_args, "--trial-timeout", sub.get_option("--trial-timeout")->as<std::string>());
+    }
+    slo.merge_args = slo.task_args;
+    so.out = slo.out;
+    so.resume = true;
+    so.validate_only = true;
+    so.executable = slo.executable;
+    legi::batch::RunSweep(so);
+  }
+  return legi::batch::RunSlurm(slo);
 }
 
 int Run(const std::string& file, int trial, bool seed_given, long long seed, std::string out,
@@ -110,41 +229,44 @@ int main(int argc, char** argv) {
   CLI::App* batch = app.add_subcommand("batch", "Run every trial of scenarios, J at a time");
   legi::batch::BatchOptions bo;
   std::string shard;
-  batch->add_option("scenarios", bo.inputs, "Scenario files or folders")->required();
-  batch->add_option("--trials", bo.trials, "Trials per scenario (default: the scenario's)")
-      ->check(AtLeast(1));
-  batch->add_option("--jobs", bo.jobs, "Parallel worker processes")
-      ->check(AtLeast(1))->capture_default_str();
-  batch->add_option("--out", bo.out, "Output folder")->capture_default_str();
-  batch->add_option("--baseline", bo.baseline, "results.json to compare success rates with");
-  batch->add_option("--shard", shard, "Run only trials with index % N == K (K/N)");
-  batch->add_flag("--resume", bo.resume, "Skip trials already in the output folder");
-  batch->add_option("--junit", bo.junit, "Write a JUnit XML report");
-  batch->add_option("--trial-timeout", bo.trial_timeout_s, "Seconds before a trial is killed")
-      ->check(Positive())->capture_default_str();
+  AddBatchOptions(batch, &bo, &shard, true);
 
   // sweep
   CLI::App* sweep = app.add_subcommand(
       "sweep", "Run a scenario at every combination of values of some of its keys");
   legi::batch::SweepOptions so;
   std::string sweep_shard;
-  sweep->add_option("scenario", so.scenario, "Base scenario YAML file")->required();
-  sweep->add_option("--vary", so.vary,
-                    "KEY=VALUES: a dotted key of the scenario (objects.0.mass_kg, surface) and "
-                    "its values, a,b,c or start:stop:step (stop included when on the grid); "
-                    "repeat for the cartesian product")
+  AddSweepOptions(sweep, &so, &sweep_shard, true);
+
+  // slurm
+  CLI::App* slurm = app.add_subcommand(
+      "slurm", "Write (and with --submit, submit) a batch or sweep as a Slurm job array and a "
+               "merge job after it");
+  legi::batch::SlurmOptions slo;
+  slurm->allow_extras();
+  slurm->add_option("command", slo.command, "batch or sweep, then its arguments")
       ->required()
-      ->allow_extra_args(false);
-  sweep->add_option("--trials", so.trials, "Trials per variant (default: the scenario's)")
-      ->check(AtLeast(1));
-  sweep->add_option("--jobs", so.jobs, "Parallel worker processes")
+      ->check(CLI::IsMember({"batch", "sweep"}));
+  slurm->add_option("--tasks", slo.tasks, "Array tasks: task i runs the shard i/K")
+      ->required()->check(AtLeast(1));
+  slurm->add_option("--out", slo.out, "The shared output folder (on a filesystem every node sees)")
+      ->required();
+  slurm->add_option("--partition", slo.partition, "Slurm partition");
+  slurm->add_option("--time", slo.time, "Time limit of each job, HH:MM:SS or D-HH:MM:SS");
+  slurm->add_option("--cpus-per-task", slo.cpus_per_task, "CPUs of each task: its --jobs")
       ->check(AtLeast(1))->capture_default_str();
-  sweep->add_option("--out", so.out, "Output folder (variants/, trials/, results.json, "
-                                     "trials.csv, sweep.json)")->capture_default_str();
-  sweep->add_flag("--resume", so.resume, "Skip trials already in the output folder");
-  sweep->add_option("--shard", sweep_shard, "Run only trials with index % N == K (K/N)");
-  sweep->add_option("--trial-timeout", so.trial_timeout_s, "Seconds before a trial is killed")
-      ->check(Positive())->capture_default_str();
+  slurm->add_option("--sbatch-arg", slo.sbatch_args,
+                    "Another sbatch option for both jobs (--sbatch-arg=--qos=low); repeatable")
+      ->allow_extra_args(false);
+  slurm->add_flag("--submit", slo.submit, "Submit both with sbatch and print their job ids");
+
+  // status
+  CLI::App* status = app.add_subcommand(
+      "status", "How far a batch, sweep or job array is (readable while it runs)");
+  std::string st_dir;
+  bool st_json = false;
+  status->add_option("folder", st_dir, "The batch's or sweep's --out folder")->required();
+  status->add_flag("--json", st_json, "Print it as JSON");
 
   // merge
   CLI::App* merge = app.add_subcommand("merge", "Merge batch folders (shards) into one report");
@@ -189,6 +311,12 @@ int main(int argc, char** argv) {
       return legi::batch::RunSweep(so);
     }
     if (*merge) return legi::batch::Merge(m_inputs, m_out, m_baseline, m_junit);
+    if (*slurm) return Slurm(slo, slurm->remaining());
+    if (*status) {
+      nlohmann::json j = legi::batch::BatchStatus(st_dir);
+      std::fputs((st_json ? j.dump(2) + "\n" : legi::batch::StatusText(st_dir, j)).c_str(), stdout);
+      return kExitOk;
+    }
     if (*perceive) {
       if (p_scenario.empty() && p_cloud.empty()) {
         throw legi::InputError("perceive", "", "give --scenario or --cloud");

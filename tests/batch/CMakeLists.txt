@@ -7,3 +7,9 @@ add_dependencies(sweep_cli_test legipulate)
 
 # the Wilson interval every success rate is reported with
 legi_add_test(wilson_test SOURCES wilson_test.cc LIBS legi_batch)
+
+# one results folder, many writers: claims and publishing, then real batches sharing a folder,
+# killed, stopped and collected (fast scenarios: under a second a trial)
+legi_add_test(shared_folder_test SOURCES shared_folder_test.cc
+              LIBS legi_batch nlohmann_json::nlohmann_json)
+add_dependencies(shared_folder_test legipulate)

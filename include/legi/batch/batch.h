@@ -1,8 +1,9 @@
 // Batches of trials: worker processes, shards, resume, statistics, JUnit.
 //
 // Each trial runs in its own process (`legipulate run`), so a crash or a hang is recorded as an
-// error of that trial and the batch goes on; each record is written atomically, so a killed
-// batch resumes where it stopped.
+// error of that trial and the batch goes on; each trial is claimed before it runs and published
+// whole when it is done (shared_folder.h), so that a killed batch resumes where it stopped and
+// several batch processes (the shards of a job array, on several hosts) can share one folder.
 #pragma once
 
 #include <functional>
@@ -33,7 +34,20 @@ struct BatchOptions {
   std::string junit;                // JUnit XML path; "" for none
   std::string executable;           // the legipulate binary that runs one trial
   double trial_timeout_s = 600;     // second: a trial running longer is killed and an error
+  // run no trial: summarise what `out` holds (the merge step of a job array); a trial nobody
+  // published is listed in results.json's trials_missing and makes the exit code 1
+  bool collect = false;
+  // check everything as a run would, then return 0 without writing anything
+  bool validate_only = false;
+  // seconds without a heartbeat after which another host's claim on a trial is taken over
+  // (shared_folder.h)
+  double stale_after_s = 120;
+  std::string kind = "batch";       // what DIR/batch.json says made the folder: batch or sweep
 };
+
+// The scenarios of a batch (its inputs after `scenarios`), read and checked; names unique.
+// Throws legi::InputError.
+std::vector<scenario::Scenario> ReadBatchScenarios(const BatchOptions& options);
 
 // Wilson score interval (95%) of k successes in n trials.
 std::pair<double, double> Wilson95(int successes, int trials);

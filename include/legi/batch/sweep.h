@@ -70,6 +70,8 @@ struct SweepOptions {
   int shard_index = 0, shard_count = 1;
   std::string executable;          // the legipulate binary that runs one trial
   double trial_timeout_s = 600;
+  bool collect = false;            // run no trial: summarise what `out` holds (BatchOptions)
+  bool validate_only = false;      // check everything, write nothing, return 0
 };
 
 // Checks everything, writes the variants, runs their trials with RunBatch and writes

@@ -1,0 +1,178 @@
+#include "legi/batch/status.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "legi/batch/shared_folder.h"
+#include "legi/common/error.h"
+
+namespace legi::batch {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kRateWindowS = 600;  // the rate is over the trials published this recently
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+double MTime(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return 0;
+  return st.st_mtim.tv_sec + st.st_mtim.tv_nsec * 1e-9;
+}
+
+// the trials with a claim in a scenario's folder (".K.claim.G"), from one listing
+std::set<int> Claimed(const std::string& scenario_dir) {
+  std::set<int> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(scenario_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    const size_t at = name.find(".claim.");
+    if (name.size() < 2 || name[0] != '.' || at == std::string::npos) continue;
+    try {
+      out.insert(std::stoi(name.substr(1, at - 1)));
+    } catch (const std::exception&) {
+    }
+  }
+  return out;
+}
+
+std::string Duration(double s) {
+  char buf[64];
+  if (s < 90) {
+    std::snprintf(buf, sizeof(buf), "%.0f s", s);
+  } else if (s < 5400) {
+    std::snprintf(buf, sizeof(buf), "%.0f min", s / 60);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%.1f h", s / 3600);
+  }
+  return buf;
+}
+
+std::string Outcomes(const json& o) {
+  std::string text;
+  for (const auto& [k, v] : o.items()) text += (text.empty() ? "" : " ") + k + ":" + v.dump();
+  return text.empty() ? "-" : text;
+}
+
+}  // namespace
+
+json BatchStatus(const std::string& dir) {
+  const std::string manifest_path = dir + "/batch.json";
+  std::ifstream in(manifest_path);
+  if (!in) {
+    throw InputError(manifest_path, "", "no such file (not a batch or sweep folder, or one made "
+                                        "before its first trial started)");
+  }
+  json manifest;
+  try {
+    manifest = json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(manifest_path, "", std::string("not JSON: ") + e.what());
+  }
+  if (!manifest.contains("scenarios") || !manifest["scenarios"].is_array()) {
+    throw InputError(manifest_path, "scenarios", "missing or not a list");
+  }
+  const double now = Now();
+  std::vector<double> published_at;  // the recent ones
+  json status = {{"kind", manifest.value("kind", "batch")}, {"scenarios", json::array()}};
+  int all = 0, all_done = 0, all_running = 0;
+  std::map<std::string, int> all_outcomes;
+  for (const auto& sc : manifest["scenarios"]) {
+    const std::string name = sc.value("name", "");
+    const int n = sc.value("trials", 0);
+    const std::string scenario_dir = dir + "/trials/" + name;
+    const std::set<int> claimed = Claimed(scenario_dir);
+    int done = 0, running = 0;
+    std::map<std::string, int> outcomes;
+    for (int k = 0; k < n; ++k) {
+      TrialSlot slot(scenario_dir, k);
+      json rec;
+      if (slot.Published(&rec)) {
+        ++done;
+        outcomes[rec.value("outcome", "error")]++;
+        const double t = MTime(slot.Final() + "/result.json");
+        if (now - t < kRateWindowS) published_at.push_back(t);
+      } else if (claimed.count(k) && !slot.LiveHolder().empty()) {
+        ++running;
+      }
+    }
+    for (const auto& [k, v] : outcomes) all_outcomes[k] += v;
+    all += n;
+    all_done += done;
+    all_running += running;
+    status["scenarios"].push_back({{"name", name}, {"trials", n}, {"done", done},
+                                   {"running", running}, {"outcomes", outcomes}});
+  }
+  status["trials"] = all;
+  status["done"] = all_done;
+  status["running"] = all_running;
+  status["outcomes"] = all_outcomes;
+  status["trials_per_minute"] = nullptr;
+  status["eta_s"] = nullptr;
+  if (published_at.size() >= 2) {
+    // over the window from the first recent trial's end to now: k trials in that time
+    const double first = *std::min_element(published_at.begin(), published_at.end());
+    const double span = std::max(now - first, 1.0);
+    const double per_s = (published_at.size() - 1) / span;
+    status["trials_per_minute"] = 60 * per_s;
+    if (all_running > 0) {
+      status["eta_s"] = (all - all_done) / per_s;
+    }
+  }
+  return status;
+}
+
+std::string StatusText(const std::string& dir, const json& status) {
+  std::ostringstream os;
+  int width = 8;
+  for (const auto& sc : status["scenarios"]) {
+    width = std::max(width, static_cast<int>(sc["name"].get<std::string>().size()));
+  }
+  char line[512];
+  os << dir << ": " << status["kind"].get<std::string>() << " of "
+     << status["scenarios"].size() << " scenarios\n";
+  std::snprintf(line, sizeof(line), "  %-*s %11s %8s  %s\n", width, "scenario", "done/total",
+                "running", "outcomes");
+  os << line;
+  auto row = [&](const std::string& name, const json& j) {
+    std::string frac = std::to_string(j["done"].get<int>()) + "/" +
+                       std::to_string(j["trials"].get<int>());
+    std::snprintf(line, sizeof(line), "  %-*s %11s %8d  %s\n", width, name.c_str(), frac.c_str(),
+                  j["running"].get<int>(), Outcomes(j["outcomes"]).c_str());
+    os << line;
+  };
+  for (const auto& sc : status["scenarios"]) row(sc["name"], sc);
+  row("all", status);
+  const int left = status["trials"].get<int>() - status["done"].get<int>();
+  if (left == 0) {
+    os << "every trial is done\n";
+  } else if (status["trials_per_minute"].is_null()) {
+    os << left << " trials to go; no rate yet (fewer than two trials published in the last "
+       << Duration(kRateWindowS) << ")\n";
+  } else {
+    std::snprintf(line, sizeof(line), "%.1f trials/min over the last %s; ",
+                  status["trials_per_minute"].get<double>(), Duration(kRateWindowS).c_str());
+    os << line << left << " trials to go";
+    if (status["eta_s"].is_null()) {
+      os << ", none running now\n";
+    } else {
+      os << ", about " << Duration(status["eta_s"].get<double>()) << " left\n";
+    }
+  }
+  return os.str();
+}
+
+}  // namespace legi::batch
