@@ -128,8 +128,8 @@ int RunSlurm(const SlurmOptions& o) {
   const std::string array = o.out + "/slurm/array.sh", merge = o.out + "/slurm/merge.sh";
   WriteScript(array, ArrayScript(o));
   WriteScript(merge, MergeScript(o));
-  std::printf("wrote %s (%d tasks, %d CPUs each) and %s\n", array.c_str(), o.tasks,
-              o.cpus_per_task, merge.c_str());
+  std::printf("wrote %s (%d tasks, %d CPU%s each) and %s\n", array.c_str(), o.tasks,
+              o.cpus_per_task, o.cpus_per_task == 1 ? "" : "s", merge.c_str());
   if (!o.submit) {
     std::printf("submit with:\n  array=$(%s --parsable %s)\n  %s --dependency=afterany:${array%%%%;*} "
                 "%s\n",
