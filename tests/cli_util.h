@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace legi::test {
@@ -57,6 +58,20 @@ inline void WriteEdited(const std::string& from, const std::string& to, const st
   std::string text = ReadText(from);
   text.replace(text.find(what), what.size(), with);
   std::ofstream(to) << text;
+}
+
+// a batch's results.json without what depends on the clock or on how the batch was split into
+// runs: wall times, the perception rate measured on the wall clock, CPU times, resumed/run counts
+inline nlohmann::json ComparableResults(nlohmann::json j) {
+  for (const char* k : {"wall_time_s", "trial_wall_time_s", "trials_resumed", "trials_run"}) {
+    j.erase(k);
+  }
+  for (auto& t : j["trials"]) {
+    t.erase("wall_time_s");
+    t.erase("perception_hz");
+    t.erase("cpu_ms");
+  }
+  return j;
 }
 
 }  // namespace legi::test

@@ -672,6 +672,7 @@ int RunBatch(const BatchOptions& o) {
                    missing.size() > 1 ? ", ..." : "");
     }
     fs::create_directories(o.out);
+    if (o.before_writing) o.before_writing(scenarios);  // a sweep's variants: their files
     int code = FinishBatch(scenarios, records, baseline, o.out, o.junit, 0.0, resumed, missing);
     return missing.empty() ? code : 1;
   }

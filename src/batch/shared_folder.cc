@@ -115,11 +115,15 @@ bool TrialSlot::Stale(const std::string& claim_path) const {
     }
   }
   if (holder.is_object() && holder.value("released", false)) return true;
-  if (holder.is_object() && holder.value("host", "") == Me().host) {
-    if (holder.value("boot_id", "") != Me().boot_id) return true;  // the host rebooted since
+  if (holder.is_object() && holder.value("host", "") == Me().host &&
+      holder.value("boot_id", "") == Me().boot_id) {
+    // this machine since its last boot: the holder is gone when its pid no longer runs with the
+    // start time it had
     const long pid = holder.value("pid", 0L);
     return StartTicks(pid) != holder.value("start_ticks", 0ULL);
   }
+  // another machine (or this one before a reboot, or a namesake: two nodes may share a name
+  // inside containers): judged by the heartbeat alone
   return AgeSeconds(st) > stale_after_s_;
 }
 

@@ -113,17 +113,7 @@ TEST(TrialSlot, AnotherHostsClaimIsTakenOverOnlyWhenSilent) {
 const std::string kScenarios = legi::test::Source("scenarios/extra/nothing.yaml") + " " +
                                legi::test::Source("scenarios/extra/out_of_reach.yaml");
 
-json Comparable(json j) {
-  for (const char* k : {"wall_time_s", "trial_wall_time_s", "trials_resumed", "trials_run"}) {
-    j.erase(k);
-  }
-  for (auto& t : j["trials"]) {
-    t.erase("wall_time_s");
-    t.erase("perception_hz");
-    t.erase("cpu_ms");
-  }
-  return j;
-}
+json Comparable(const json& j) { return legi::test::ComparableResults(j); }
 
 int CountRuns(const std::string& output) {
   // the progress lines of trials this process ran itself

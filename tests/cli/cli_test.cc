@@ -34,20 +34,7 @@ json ReadJson(const std::string& path) {
   return json::parse(in);
 }
 
-// results.json without what differs between runs by nature: wall times, and the perception
-// rate measured on the wall clock
-// a batch's report without what depends on the clock or on how the batch was split into runs
-json Comparable(json j) {
-  for (const char* k : {"wall_time_s", "trial_wall_time_s", "trials_resumed", "trials_run"}) {
-    j.erase(k);
-  }
-  for (auto& t : j["trials"]) {
-    t.erase("wall_time_s");
-    t.erase("perception_hz");
-    t.erase("cpu_ms");
-  }
-  return j;
-}
+json Comparable(const json& j) { return legi::test::ComparableResults(j); }
 
 TEST(Cli, HelpAndVersion) {
   Result h = Legipulate("--help");

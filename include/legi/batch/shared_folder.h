@@ -12,10 +12,10 @@
 //   .k.claim.G            who runs it (host, boot, pid, the pid's start time, the Slurm task),
 //                         made with O_CREAT|O_EXCL, so that of two processes only one gets it,
 //                         and touched every few seconds while the trial runs. G counts the
-//                         claims made: a claim whose holder is gone (on this host: its pid no
-//                         longer runs with that start time; elsewhere: not touched for
-//                         stale_after_s) is taken over by creating G+1, O_EXCL again, so that one
-//                         taker wins. A holder that gives the trial up (SIGTERM: preemption,
+//                         claims made: a claim whose holder is gone (on this host since its
+//                         boot: its pid no longer runs with that start time; elsewhere: not
+//                         touched for stale_after_s) is taken over by creating G+1, O_EXCL
+//                         again, so that one taker wins. A holder that gives the trial up (SIGTERM: preemption,
 //                         scancel, requeue) marks its claim released, which any taker takes
 //                         over at once; the claims are removed once the trial is published.
 //   .k.run.HOST.PID/      the folder the trial runs in (the worker's --out); what a killed
