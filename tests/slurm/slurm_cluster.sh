@@ -132,7 +132,7 @@ _slurm_cluster_alive() {
     local pid=$1 state
     [ -n "$pid" ] || return 1
     kill -0 "$pid" 2>/dev/null || return 1
-    state=$(awk '/^State:/ { print $2 }' "/proc/$pid/status" 2>/dev/null)
+    state=$(awk '/^State:/ { print $2 }' "/proc/$pid/status" 2>/dev/null) || true
     [ "$state" != Z ]
 }
 
