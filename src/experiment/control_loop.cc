@@ -73,4 +73,26 @@ void ControlLoop::Manipulate(control::ManipulationController& ctl, double max_s)
   }
 }
 
+void ControlLoop::Walk(control::WalkController& ctl, double max_s) {
+  const double t0 = sim_.time();
+  const int max_steps = static_cast<int>(max_s / sim_.timestep());
+  for (int step = 0; !ctl.done(); ++step) {
+    if (step > max_steps) throw RunError("walk did not finish in " + std::to_string(max_s) + " s");
+    if (step % bus_steps_ == 0) {
+      const double cpu0 = ThreadCpuMs();
+      sim_.BusCycle();
+      const control::BusReadings bus = ReadBus(sim_);
+      const double cpu1 = ThreadCpuMs();
+      const double t = sim_.time() - t0;
+      const control::WalkOutput out = ctl.Tick(t, bus);
+      physics_cpu_ms_ += cpu1 - cpu0;
+      control_cpu_ms_ += ThreadCpuMs() - cpu1;
+      const WalkCycle cycle{t, bus, out, ctl};
+      for (LoopObserver* o : observers_) o->OnWalkCycle(sim_, cycle);
+      for (int k = 0; k < kJoints; ++k) sim_.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
+    }
+    Step();
+  }
+}
+
 }  // namespace legi::experiment

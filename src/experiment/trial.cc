@@ -8,6 +8,7 @@
 #include "legi/common/paths.h"
 #include "legi/control/stance.h"
 #include "legi/control/manipulation.h"
+#include "legi/control/walk.h"
 #include "legi/experiment/control_loop.h"
 #include "legi/kinematics/leg_chain.h"
 #include "legi/media/trial_video.h"
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <optional>
 
 namespace legi::experiment {
@@ -25,6 +27,20 @@ namespace {
 constexpr double kTiltFellDeg = 30.0;     // degree (docs/outcomes.md)
 constexpr double kCorridorAhead = 0.6;    // metre ahead of the torso front (docs/outcomes.md)
 constexpr double kCorridorMargin = 0.02;  // metre beyond the torso half width (docs/outcomes.md)
+constexpr double kWalkCoveredFrac = 0.95;  // of a walk's distance, for the path to be clear
+
+double Horizontal(const Eigen::Vector3d& d) { return std::hypot(d.x(), d.y()); }
+
+control::WalkParams WalkParamsOf(const scenario::Scenario& s) {
+  control::WalkParams p;
+  p.gait = control::GaitFromName(s.walk.gait);
+  p.distance_m = s.walk.distance_m;
+  p.speed_m_s = s.walk.speed_m_s;
+  p.stride_m = s.walk.stride_m;
+  p.step_height_m = s.walk.step_height_m;
+  // the walking legs are watched as the supporting legs of a manipulation are
+  return p;
+}
 constexpr double kStepOverHeight = 0.05;  // metre: lower obstacles are stepped over
 
 // world pose -> body frame of a torso pose
@@ -71,6 +87,19 @@ void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
   sim::WorldSpec world = TrialWorld(s, SeedsOf(s, o), o.files);
   sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos));
   sim::CheckPlacement(s, sim);
+  if (s.walk.enabled) {
+    // a stride or a step the legs cannot make is bad input, found before the trial runs
+    const auto kin = kinematics::RobotKinematics::FromUrdf(
+        (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string());
+    JointArray q;
+    for (int k = 0; k < kJoints; ++k) q[k] = sim.stance()[k];
+    const control::StanceController stance(kin, q);
+    try {
+      control::WalkController check(stance, WalkParamsOf(s));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(s.file, "walk", e.what());
+    }
+  }
 }
 
 bool InCorridor(const scenario::Object& o, const std::array<double, 3>& pose, const Corridor& c) {
@@ -102,10 +131,14 @@ scenario::Outcome Score(const ScoreInput& in) {
   using scenario::Outcome;
   if (in.any_shutdown) return Outcome::kShutdown;
   if (in.fell) return Outcome::kFell;
+  // a walk that touched an object: the path was not clear, whatever the manipulation did
+  if (in.walked && in.walk_contact) return Outcome::kBlocked;
   if (in.overload_abort) return Outcome::kOverloadAbort;
-  if (!in.obstacle_at_start) return Outcome::kNoObstacle;
+  const bool walk_failed = in.walked && !in.walk_complete;
+  if (!in.obstacle_at_start) return walk_failed ? Outcome::kBlocked : Outcome::kNoObstacle;
   if (in.obstacle_at_end && in.fault_abort) return Outcome::kFaultAbort;
   if (in.obstacle_at_end) return in.detected ? Outcome::kBlocked : Outcome::kNotDetected;
+  if (walk_failed) return Outcome::kBlocked;
   return in.manipulated ? Outcome::kCleared : Outcome::kBlocked;
 }
 
@@ -173,6 +206,22 @@ nlohmann::json TrialRecord::ToJson() const {
   j["wall_time_s"] = wall_time_s;
   j["cpu_ms"] = cpu_ms;
   if (!video.is_null()) j["video"] = video;
+  if (walk.walked) {
+    j["walk"] = {{"gait", walk.gait}, {"commanded_m", walk.commanded_m},
+                 {"distance_m", walk.distance_m}, {"lateral_drift_m", walk.lateral_drift_m},
+                 {"heading_drift_deg", walk.heading_drift_deg},
+                 {"max_tilt_deg", walk.max_tilt_deg},
+                 {"obstacle_contact", walk.obstacle_contact},
+                 {"contact_object", walk.contact_object},
+                 {"contact_robot_body", walk.contact_robot_body},
+                 {"contact_time_s", walk.contact_time_s},
+                 {"peak_abs_effort_max", walk.peak_abs_effort_max},
+                 {"stopped_reason", walk.stopped_reason}, {"duration_s", walk.duration_s},
+                 {"positive_work_j", walk.positive_work_j},
+                 {"cost_of_transport", walk.cost_of_transport}};
+  } else {
+    j["walk"] = nullptr;
+  }
   j["warnings"] = warnings;
   json aborts = json::array();
   for (const auto& a : fault_aborts) {
@@ -322,6 +371,51 @@ class FaultSchedule : public LoopObserver {
   double motion_start_ = -1;  // simulation time the first motion began
 };
 
+// What a walk does to the world: contacts between the robot and the objects, the servos' peak
+// true effort and their positive mechanical work, the torso's tilt; after each physics step.
+class WalkWatch : public LoopObserver {
+ public:
+  WalkWatch(const sim::Simulation& sim, TrialRecord::Walk& w) : w_(w) {
+    const mjModel* m = sim.model();
+    robot_root_ = m->body_rootid[sim.robot().root_body];
+    for (size_t i = 0; i < sim.object_bodies().size(); ++i) {
+      object_of_body_[sim.object_bodies()[i]] = static_cast<int>(i);
+    }
+  }
+  bool walking = false;
+
+  void AfterStep(sim::Simulation& sim) override {
+    if (!walking) return;
+    const mjModel* m = sim.model();
+    const mjData* d = sim.data();
+    for (int c = 0; c < d->ncon && !w_.obstacle_contact; ++c) {
+      const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+      for (auto [robot, other] : {std::pair{b1, b2}, std::pair{b2, b1}}) {
+        auto it = object_of_body_.find(other);
+        if (m->body_rootid[robot] == robot_root_ && it != object_of_body_.end()) {
+          w_.obstacle_contact = true;
+          w_.contact_object = sim.world().objects[it->second].spec.name;
+          const char* body = mj_id2name(m, mjOBJ_BODY, robot);
+          w_.contact_robot_body = body ? body : "";
+          w_.contact_time_s = d->time;
+        }
+      }
+    }
+    const auto& idx = sim.robot();
+    for (int k = 0; k < kJoints; ++k) {
+      w_.peak_abs_effort_max = std::max(w_.peak_abs_effort_max, std::abs(sim.servos().true_effort(k)));
+      const double power = d->actuator_force[idx.actuator[k]] * d->qvel[idx.dof[k]];
+      if (power > 0) w_.positive_work_j += power * sim.timestep();
+    }
+    w_.max_tilt_deg = std::max(w_.max_tilt_deg, sim.Torso().tilt_deg);
+  }
+
+ private:
+  TrialRecord::Walk& w_;
+  int robot_root_ = -1;
+  std::map<int, int> object_of_body_;  // body -> object index
+};
+
 // Tracking: the desired tip against the true tip, both in the current torso frame.
 class TipTracking : public LoopObserver {
  public:
@@ -412,6 +506,7 @@ class TrialRun {
   void RecordAttemptEnd(const control::ManipulationController& ctl, const std::vector<int>& legs,
                         double t0);
   void Observe();
+  void Walk();
   void Finish();
   // the outcome from the physics now: after the first attempt (final false) and at the end;
   // poses gets every object's pose, body frame at start
@@ -445,6 +540,7 @@ class TrialRun {
   int nearest_ = -1;      // the nearest obstacle at start (world object), -1 when none
   bool manipulated_ = false;
   bool last_fault_abort_ = false;
+  double drift_ = 0;  // metre: the torso's horizontal displacement before any walk
 };
 
 TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
@@ -479,6 +575,13 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
   }
   loop_.Observe(&faults_);
   loop_.Observe(&tracking_);
+  if (s.walk.enabled) {
+    try {  // a walk the legs cannot make is bad input, before the trial runs
+      control::WalkController check(stance_, WalkParamsOf(s));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(s.file, "walk", e.what());
+    }
+  }
 }
 
 int TrialRun::ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const {
@@ -643,6 +746,10 @@ scenario::Outcome TrialRun::ScoreNow(bool final, std::vector<std::array<double, 
   in.obstacle_at_end = ObstaclesIn(r_.corridor, poses) >= 0;
   in.manipulated = !final || manipulated_;
   in.detected = !final || r_.detected;
+  in.walked = final && r_.walk.walked;
+  in.walk_contact = r_.walk.obstacle_contact;
+  in.walk_complete = r_.walk.stopped_reason == "completed" &&
+                     r_.walk.distance_m >= kWalkCoveredFrac * r_.walk.commanded_m;
   return Score(in);
 }
 
@@ -650,6 +757,40 @@ scenario::Outcome TrialRun::ScoreNow(bool final, std::vector<std::array<double, 
 void TrialRun::Observe() {
   perception_.looking = false;
   loop_.Stand(o_.observe_s);
+}
+
+// the scenario's walk, straight ahead from where the robot stands, and what it did
+void TrialRun::Walk() {
+  if (!s_.walk.enabled) return;
+  TrialRecord::Walk& w = r_.walk;
+  w.walked = true;
+  w.gait = s_.walk.gait;
+  w.commanded_m = s_.walk.distance_m;
+  control::WalkController ctl(stance_, WalkParamsOf(s_));
+  WalkWatch watch(sim_, w);
+  loop_.Observe(&watch);
+  const sim::TorsoPose from = sim_.Torso();
+  const double t0 = sim_.time();
+  watch.walking = true;
+  loop_.Walk(ctl, ctl.duration_s() + o_.max_motion_s);
+  w.duration_s = sim_.time() - t0;
+  loop_.Stand(o_.walk_settle_s);
+  watch.walking = false;
+  loop_.Unobserve(&watch);
+  const sim::TorsoPose to = sim_.Torso();
+  const Eigen::Vector3d d = to.position - from.position;
+  const double c = std::cos(from.yaw_rad), sn = std::sin(from.yaw_rad);
+  w.distance_m = c * d.x() + sn * d.y();
+  w.lateral_drift_m = -sn * d.x() + c * d.y();
+  w.heading_drift_deg = std::remainder(to.yaw_rad - from.yaw_rad, 2 * M_PI) * 180 / M_PI;
+  w.stopped_reason = ctl.stopped_reason();
+  double mass = 0;
+  const mjModel* m = sim_.model();
+  for (int b = 0; b < m->nbody; ++b) {
+    if (m->body_rootid[b] == m->body_rootid[sim_.robot().root_body]) mass += m->body_mass[b];
+  }
+  const double g = std::abs(m->opt.gravity[2]);
+  w.cost_of_transport = w.distance_m > 0 ? w.positive_work_j / (mass * g * w.distance_m) : 0;
 }
 
 // the final score and what the record says besides it
@@ -661,8 +802,7 @@ void TrialRun::Finish() {
   r_.first_attempt_success = *r_.first_attempt_outcome == r_.expected_outcome;
   r_.max_tilt_deg = loop_.max_tilt_deg();
   r_.robot_fell = r_.max_tilt_deg > kTiltFellDeg || end.position.z() < 0.5 * start_.position.z();
-  r_.torso_drift_m = std::hypot(end.position.x() - start_.position.x(),
-                                end.position.y() - start_.position.y());
+  r_.torso_drift_m = drift_;
   r_.has_tip_error = tracking_.n > 0;
   r_.tip_rms_error_m = tracking_.n ? std::sqrt(tracking_.sum_sq / tracking_.n) : 0;
   r_.tip_max_error_m = tracking_.max_m;
@@ -696,6 +836,8 @@ TrialRecord TrialRun::Run() {
   for (int attempt = 0; attempt < s_.attempts && Attempt(attempt); ++attempt) {
   }
   Observe();
+  drift_ = Horizontal(sim_.Torso().position - start_.position);  // before any walk
+  Walk();
   Finish();
   if (video_) {
     video_->Finish();

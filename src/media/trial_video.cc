@@ -180,6 +180,13 @@ void TrialVideo::Render(const mjModel* m, mjData* d, int torso_body, const Overl
   const double t_start = NowMs(), cpu_start = CpuMs();
   gl_.MakeCurrent();
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+  // the camera follows the torso across the floor (a walk), at the height and angle it has
+  const double* torso = d->xpos + 3 * torso_body;
+  if (!follow_started_) {
+    follow_started_ = true;
+    for (int i = 0; i < 2; ++i) look_from_torso_[i] = camera_.lookat[i] - torso[i];
+  }
+  for (int i = 0; i < 2; ++i) camera_.lookat[i] = torso[i] + look_from_torso_[i];
   mjv_updateScene(m, d, &option_, &perturb_, &camera_, mjCAT_ALL, &scene_);
   // the model's lights cast no shadows (the depth camera needs none): these do
   for (int i = 0; i < scene_.nlight; ++i) {

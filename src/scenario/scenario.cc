@@ -149,7 +149,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   MapReader r(root, path, "",
               {"name", "description", "seed", "trials", "surface", "robot", "objects", "randomize",
                "behaviour", "leg", "attempts", "overload_threshold", "camera", "perception",
-               "faults", "expect"});
+               "faults", "walk", "expect"});
   Scenario s;
   s.file = path;
   s.name = r.Get<std::string>("name", "a string");
@@ -229,6 +229,23 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
     ReadPerceptionParams(r.Node("perception"), path, "perception", &s.perception);
   }
   if (r.Has("faults")) s.faults = ReadFaultParams(r.Node("faults"), path, "faults");
+  if (r.Has("walk")) {
+    MapReader rr(r.Node("walk"), path, "walk",
+                 {"distance_m", "gait", "speed_m_s", "stride_m", "step_height_m"});
+    WalkSpec& w = s.walk;
+    w.enabled = true;
+    if (!rr.Has("distance_m")) rr.Fail("walk.distance_m", "missing (required)");
+    w.distance_m = Positive(rr, "walk.distance_m", rr.Get<double>("distance_m", "a number"));
+    if (w.distance_m > 20) rr.Fail("walk.distance_m", "must be at most 20 (metre)");
+    w.gait = OneOf(rr, "walk.gait", rr.Get<std::string>("gait", "a string", w.gait),
+                   std::vector<std::string>{"tripod", "wave"});
+    w.speed_m_s = Positive(rr, "walk.speed_m_s", rr.Get<double>("speed_m_s", "a number", w.speed_m_s));
+    if (w.speed_m_s > 0.3) rr.Fail("walk.speed_m_s", "must be at most 0.3 (metre per second)");
+    w.stride_m = Positive(rr, "walk.stride_m", rr.Get<double>("stride_m", "a number", w.stride_m));
+    w.step_height_m =
+        Positive(rr, "walk.step_height_m", rr.Get<double>("step_height_m", "a number", w.step_height_m));
+    rr.Finish();
+  }
   if (r.Has("expect")) {
     MapReader rr(r.Node("expect"), path, "expect", {"outcome", "min_success_rate"});
     s.expect.outcome = OutcomeFromName(

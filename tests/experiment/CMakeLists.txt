@@ -2,3 +2,5 @@ legi_add_test(experiment_fault_test SOURCES fault_trial_test.cc LIBS legi_experi
 legi_add_test(experiment_abort_test SOURCES abort_trial_test.cc LIBS legi_experiment)
 legi_add_test(experiment_score_test SOURCES score_test.cc LIBS legi_experiment)
 legi_add_test(experiment_video_test SOURCES video_trial_test.cc LIBS legi_experiment)
+# walking: the gait alone, then 1 m walks on every surface in the simulation (tripod and wave)
+legi_add_test(experiment_walk_test SOURCES walk_test.cc LIBS legi_experiment)

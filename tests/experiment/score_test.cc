@@ -83,6 +83,32 @@ TEST(InCorridor, BoxesOverlapOrNotByTheirFootprint) {
   EXPECT_FALSE(InCorridor(box, {0.36, -0.14 - reach - 0.002, M_PI / 4}, c));
 }
 
+TEST(Score, AWalkingScenarioNeedsTheWalk) {
+  ScoreInput in = Cleared();
+  in.walked = true;
+  in.walk_complete = true;
+  EXPECT_EQ(Score(in), scenario::Outcome::kCleared);
+  in.walk_complete = false;
+  EXPECT_EQ(Score(in), scenario::Outcome::kBlocked) << "pushed aside, but the walk fell short";
+  in.walk_complete = true;
+  in.walk_contact = true;
+  EXPECT_EQ(Score(in), scenario::Outcome::kBlocked) << "the walk touched the object";
+  in.overload_abort = true;
+  EXPECT_EQ(Score(in), scenario::Outcome::kBlocked) << "too heavy to move, then walked into";
+  in.walk_contact = false;
+  EXPECT_EQ(Score(in), scenario::Outcome::kOverloadAbort) << "too heavy, walked past untouched";
+  in.fell = true;
+  EXPECT_EQ(Score(in), scenario::Outcome::kFell);
+  ScoreInput nothing;
+  nothing.walked = true;
+  nothing.walk_complete = true;
+  EXPECT_EQ(Score(nothing), scenario::Outcome::kNoObstacle);
+  nothing.walk_complete = false;
+  EXPECT_EQ(Score(nothing), scenario::Outcome::kBlocked) << "nothing in front needs the walk too";
+  nothing.walked = false;
+  EXPECT_EQ(Score(nothing), scenario::Outcome::kNoObstacle) << "no walk asked for";
+}
+
 TEST(InCorridor, AStandingCylinderIsACircle) {
   const Corridor c{0.19, 0.79, 0.14};
   scenario::Object can;

@@ -70,6 +70,30 @@ TEST_F(ScenarioFile, GoodFileGivesSiUnits) {
   EXPECT_DOUBLE_EQ(s.expect.min_success_rate, 0.5);
 }
 
+TEST_F(ScenarioFile, AWalkIsReadStrictly) {
+  Scenario none = LoadScenario(Write(kGood));
+  EXPECT_FALSE(none.walk.enabled);
+  Scenario w = LoadScenario(Write(std::string(kGood) +
+                                  "walk: {distance_m: 1.5, gait: wave, speed_m_s: 0.03}\n"));
+  EXPECT_TRUE(w.walk.enabled);
+  EXPECT_DOUBLE_EQ(w.walk.distance_m, 1.5);
+  EXPECT_EQ(w.walk.gait, "wave");
+  EXPECT_DOUBLE_EQ(w.walk.speed_m_s, 0.03);
+  EXPECT_DOUBLE_EQ(w.walk.stride_m, 0.08);
+  EXPECT_DOUBLE_EQ(w.walk.step_height_m, 0.04);
+  const std::string base = kGood;
+  EXPECT_NE(Error(base + "walk: {gait: tripod}\n").find("walk.distance_m: missing"),
+            std::string::npos);
+  EXPECT_NE(Error(base + "walk: {distance_m: 1, gait: run}\n").find("walk.gait: 'run' is not one of"),
+            std::string::npos);
+  EXPECT_NE(Error(base + "walk: {distance_m: -1}\n").find("walk.distance_m: must be positive"),
+            std::string::npos);
+  EXPECT_NE(Error(base + "walk: {distance_m: 1, speed: 0.1}\n").find("walk.speed: unknown key"),
+            std::string::npos);
+  EXPECT_NE(Error(base + "walk: {distance_m: 1, speed_m_s: 2}\n").find("walk.speed_m_s: must be at most"),
+            std::string::npos);
+}
+
 // a box's size by named axes is the same box as the list [y, x, z]
 TEST_F(ScenarioFile, ABoxSizeByNamedAxesIsTheListInItsOrder) {
   std::string text = kGood;

@@ -9,9 +9,11 @@
 // raises a MuJoCo warning ends the loop with legi::RunError.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "legi/control/manipulation.h"
+#include "legi/control/walk.h"
 #include "legi/sim/world.h"
 
 namespace legi::experiment {
@@ -24,6 +26,14 @@ struct Cycle {
   const control::ManipulationController& ctl;   // after its tick
 };
 
+// One control cycle of a walk.
+struct WalkCycle {
+  double t_s;                             // second, since the walk began
+  const control::BusReadings& bus;
+  const control::WalkOutput& out;
+  const control::WalkController& ctl;
+};
+
 class LoopObserver {
  public:
   virtual ~LoopObserver() = default;
@@ -34,6 +44,8 @@ class LoopObserver {
   // each control cycle of a manipulation, after the controller's tick and before its goals
   // reach the servos (an injected fault acts here)
   virtual void OnCycle(sim::Simulation&, const Cycle&) {}
+  // each control cycle of a walk, after the controller's tick
+  virtual void OnWalkCycle(sim::Simulation&, const WalkCycle&) {}
 };
 
 // The bus as the controller reads it after a bus cycle.
@@ -46,12 +58,17 @@ class ControlLoop {
 
   // observers in the order they are called; not owned
   void Observe(LoopObserver* observer) { observers_.push_back(observer); }
+  void Unobserve(LoopObserver* observer) {
+    observers_.erase(std::remove(observers_.begin(), observers_.end(), observer), observers_.end());
+  }
 
   // stand for `seconds`: a bus cycle every bus period (the first at once), the servos holding
   // the goals they have
   void Stand(double seconds);
   // run the controller to its end (ctl.done()); throws legi::RunError after max_s seconds
   void Manipulate(control::ManipulationController& ctl, double max_s);
+  // walk to the controller's end (ctl.done()); throws legi::RunError after max_s seconds
+  void Walk(control::WalkController& ctl, double max_s);
 
   sim::Simulation& sim() { return sim_; }
   int bus_steps() const { return bus_steps_; }

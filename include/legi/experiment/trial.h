@@ -21,6 +21,7 @@ struct TrialOptions {
   double perceive_s = 0.5;    // second: more frames once settled; the last one is acted on
   double observe_s = 1.0;     // second: standing after the manipulation, before scoring
   double max_motion_s = 40;   // second: a manipulation still running then is an error
+  double walk_settle_s = 0.5; // second: standing after a walk, before it is measured
   sim::ModelFiles files = sim::ModelFiles::Default();
   std::string behaviours = "";  // models/behaviours.yaml unless set
   std::string log_dir;          // when set: DIR/timeseries.csv, one row per control cycle
@@ -78,6 +79,25 @@ struct TrialRecord {
   // other, total (varies from run to run, as wall_time_s does)
   std::map<std::string, double> cpu_ms;
   nlohmann::json video;  // what the video cost, when one was made (null otherwise)
+  // the walk at the end (`walk:` in the scenario); walked false when there was none
+  struct Walk {
+    bool walked = false;
+    std::string gait;
+    double commanded_m = 0;       // metre: the scenario's distance
+    double distance_m = 0;        // metre: torso displacement along its heading at the start
+    double lateral_drift_m = 0;   // metre: the displacement across it (left positive)
+    double heading_drift_deg = 0; // degree: the heading's change (left positive)
+    double max_tilt_deg = 0;      // degree: the torso's largest tilt while walking
+    bool obstacle_contact = false;  // any contact between the robot and an object while walking
+    std::string contact_object;     // the first object touched, "" when none
+    std::string contact_robot_body; // the robot's body that touched it (e.g. BR_tarsus)
+    double contact_time_s = 0;      // second, simulation time of that contact
+    double peak_abs_effort_max = 0; // the largest true |effort| of any servo while walking
+    std::string stopped_reason;     // "completed" or why the walk stopped
+    double duration_s = 0;          // second, from the first step to the end of the walk
+    double positive_work_j = 0;     // joule: the servos' positive mechanical work while walking
+    double cost_of_transport = 0;   // positive work / (robot weight x distance)
+  } walk;
   std::string warnings;       // MuJoCo warnings, empty when none
 
   // faults: what the scenario injected and what the controller saw of them
@@ -116,6 +136,10 @@ struct ScoreInput {
   bool obstacle_at_start = false;
   bool obstacle_at_end = false;
   bool detected = true;         // perception reported an obstacle
+  // a scenario that walks: the walk must cover 95 % of its distance without touching an object
+  bool walked = false;
+  bool walk_contact = false;    // the robot touched an object while walking
+  bool walk_complete = false;   // it covered at least 95 % of the distance
 };
 scenario::Outcome Score(const ScoreInput& in);
 

@@ -47,10 +47,11 @@ struct Overlay {
 struct VideoOptions {
   int width_px = 1280, height_px = 720;  // even (yuv420p)
   double fps = 30;
-  // a free camera with the model's field of view (45 deg by default), fixed for the run: it
-  // looks at the point 40% of the way from the torso to the first object (0.3 m ahead of the
-  // torso without objects), from this far, this much above (negative elevation: from above),
-  // from this direction in the robot's frame (0: from the front, 90: from the left)
+  // a free camera with the model's field of view (45 deg by default): it looks at the point 40%
+  // of the way from the torso to the first object (0.3 m ahead of the torso without objects),
+  // and follows the torso across the floor when it walks; from this far, this much above
+  // (negative elevation: from above), from this direction in the robot's frame (0: from the
+  // front, 90: from the left)
   double distance_m = 1.2;
   double elevation_deg = -35;
   double view_azimuth_deg = 70;
@@ -112,6 +113,8 @@ class TrialVideo {
   mjrContext context_;
   mjvOption option_;
   mjvCamera camera_;
+  bool follow_started_ = false;
+  double look_from_torso_[2] = {0, 0};  // the look-at point from the torso, horizontally
   mjvPerturb perturb_;
   std::vector<uint8_t> rgb_;  // last frame, rows bottom first
   std::unique_ptr<FfmpegWriter> writer_;

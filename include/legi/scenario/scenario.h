@@ -77,6 +77,17 @@ struct Expect {
   double min_success_rate = 0.9;
 };
 
+// `walk:`: after the last manipulation and the final look, the robot walks straight ahead
+// (control/walk.h); the outcome then needs the walk (docs/outcomes.md)
+struct WalkSpec {
+  bool enabled = false;
+  double distance_m = 1.0;      // metre, the body's commanded travel
+  std::string gait = "tripod";  // tripod | wave
+  double speed_m_s = 0.08;      // metre per second at cruise
+  double stride_m = 0.08;       // metre: a stance tip's travel per step
+  double step_height_m = 0.04;  // metre: the swing's apex
+};
+
 struct Scenario {
   std::string file;  // where it was read from
   std::string name;
@@ -98,6 +109,7 @@ struct Scenario {
   CameraParams camera;          // the simulated D435 (`camera:`)
   PerceptionParams perception;  // the pipeline's stages (`perception:`)
   FaultParams faults;           // injected faults (`faults:`), none by default
+  WalkSpec walk;                // a walk straight ahead at the end (`walk:`), none by default
   Expect expect;
 };
 
