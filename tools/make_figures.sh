@@ -9,7 +9,8 @@
 #   legipulate run scenarios/paper/<scenario>.yaml --trial K --out D --log D
 # with D = OUT/runs/<scenario>/<K> (result.json and timeseries.csv side by side), runs
 # `legipulate batch scenarios/paper --trials TABLE_TRIALS` into OUT/batch/ for the table, and
-# calls tools/plot_results.py to write OUT/*.png (each with a .pdf and an .svg beside it),
+# runs one walking trial (scenarios/walk/walk_nothing_carpet.yaml) into OUT/walk_run/ for the gait
+# figure, and calls tools/plot_results.py to write OUT/*.png (each with a .pdf and an .svg beside it),
 # success_table.md and summary.md. OUT is results/figures unless --out says otherwise; there the
 # runs, the batch folder and the SVGs are not committed (results/figures/.gitignore).
 set -euo pipefail
@@ -60,4 +61,9 @@ rm -rf "$OUT/batch"
 "$LEGIPULATE" batch scenarios/paper --trials "$TABLE_TRIALS" --jobs "$JOBS" --out "$OUT/batch" ||
   echo "batch exited $? (a scenario missed its expectation); plotting the table anyway" >&2
 
-"$PYTHON" tools/plot_results.py --runs "$OUT/runs" --results "$OUT/batch/results.json" --out "$OUT"
+# the gait: one walking trial with nothing in front, its walk.csv
+rm -rf "$OUT/walk_run"
+"$LEGIPULATE" run scenarios/walk/walk_nothing_carpet.yaml --out "$OUT/walk_run" --log "$OUT/walk_run" \
+  > /dev/null
+"$PYTHON" tools/plot_results.py --runs "$OUT/runs" --results "$OUT/batch/results.json" \
+  --walk "$OUT/walk_run" --out "$OUT"

@@ -28,6 +28,13 @@ and from a `legipulate sweep`'s sweep.json (--sweep):
                             x50 (its 95% interval as a bar at rate 0.5). A numeric key
                             that is not a mass gives trip_<key>.png.
 
+and from the walk.csv of a walking run (`legipulate run S.yaml --log DIR` with a scenario that
+walks; --walk DIR):
+
+  gait.png                  each leg's tip height above its stance height over the walk (true,
+                            and the gait's as a thin line), the legs in the air shaded, the two
+                            tripods (AR CR BL, AL CL BR) in two colours, and the torso's speed.
+
 Phases of Figure 9 and 12 (the paper's caption of Figure 9):
   A  phase "shift"                 leg from stance to manipulation mode
   B  segment "to_safe"             leg moves in front of the robot
@@ -39,6 +46,7 @@ Usage:
   plot_results.py --runs results/figures/runs --results results/figures/batch/results.json \
                   --out results/figures
   plot_results.py --sweep results/sweep/sweep.json --out results/figures
+  plot_results.py --walk results/figures/walk_run --out results/figures
   plot_results.py --selftest
 
 Only numpy, matplotlib and the standard library are used.
@@ -753,6 +761,63 @@ def sweep_plots(sweep_path, out_dir):
 # ------------------------------------------------------------------ CLI
 
 
+def read_walk(folder):
+    """walk.csv of a walking run: its columns as numpy arrays."""
+    path = os.path.join(folder, "walk.csv")
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+    except OSError as e:
+        raise PlotError("%s: %s" % (path, e.strerror))
+    if len(rows) < 3:
+        raise PlotError("%s: no walk in it (fewer than two cycles)" % path)
+    head = rows[0]
+    need = ["t_walk", "torso_x", "torso_y"] + ["%s_%s" % (w, leg) for leg in LEGS
+                                               for w in ("swing", "desired_z", "actual_z")]
+    missing = [c for c in need if c not in head]
+    if missing:
+        raise PlotError("%s: missing columns %s" % (path, ", ".join(missing)))
+    try:
+        data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
+    except ValueError as e:
+        raise PlotError("%s: %s" % (path, e))
+    return {name: data[:, i] for i, name in enumerate(head)}
+
+
+def gait_figure(folder, path):
+    """Tip heights of the six legs over a walk, the tripods in two colours (gait.png)."""
+    w = read_walk(folder)
+    t = w["t_walk"]
+    tripod = {"AR": 0, "CR": 0, "BL": 0, "AL": 1, "CL": 1, "BR": 1}
+    colours = ["tab:blue", "tab:orange"]
+    fig, axes = plt.subplots(len(LEGS) + 1, 1, sharex=True, figsize=(10, 9),
+                             gridspec_kw={"height_ratios": [1] * len(LEGS) + [1.2]})
+    for ax, leg in zip(axes, LEGS):
+        ground = np.median(w["desired_z_" + leg][w["swing_" + leg] < 0.5])
+        c = colours[tripod[leg]]
+        ax.fill_between(t, 0, 1, where=w["swing_" + leg] > 0.5, color=c, alpha=0.15,
+                        transform=ax.get_xaxis_transform(), linewidth=0)
+        ax.plot(t, 1000 * (w["desired_z_" + leg] - ground), color="k", lw=0.6, label="gait")
+        ax.plot(t, 1000 * (w["actual_z_" + leg] - ground), color=c, lw=1.2, label="true tip")
+        ax.set_ylabel(leg, rotation=0, labelpad=14)
+        ax.set_ylim(-10, 60)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8, ncol=2)
+    axes[0].set_title("Tip height above stance (mm): tripods AR CR BL (blue) and AL CL BR "
+                      "(orange), legs in the air shaded")
+    dt = np.gradient(t)
+    dt[dt <= 0] = np.nan
+    speed = np.hypot(np.gradient(w["torso_x"]), np.gradient(w["torso_y"])) / dt
+    k = 25  # a quarter second of cycles
+    smooth = np.convolve(np.nan_to_num(speed), np.ones(k) / k, mode="same")
+    axes[-1].plot(t, 100 * smooth, color="tab:green")
+    axes[-1].set_ylabel("torso\ncm/s")
+    axes[-1].set_xlabel("time since the walk began (s)")
+    axes[-1].grid(alpha=0.3)
+    fig.tight_layout()
+    save(fig, path)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(
         description="The paper's Figures 8, 9, 12 and a success-rate table from legipulate "
@@ -772,13 +837,15 @@ def main(argv=None):
                    help="scenario of Object 2 (Figures 8, 12; default %(default)s)")
     p.add_argument("--object3", default="object3_carpet", metavar="SCENARIO",
                    help="scenario of Object 3 (Figure 8; default %(default)s)")
+    p.add_argument("--walk", metavar="DIR",
+                   help="a walking run's --log folder (walk.csv): the gait figure, gait.png")
     p.add_argument("--selftest", action="store_true",
                    help="plot synthetic runs in a temporary folder and check the PNGs")
     a = p.parse_args(argv)
     if a.selftest:
         return selftest()
-    if not a.runs and not a.results and not a.sweep:
-        p.error("give --runs DIR... and/or --results FILE and/or --sweep FILE")
+    if not a.runs and not a.results and not a.sweep and not a.walk:
+        p.error("give --runs DIR... and/or --results FILE and/or --sweep FILE and/or --walk DIR")
     try:
         os.makedirs(a.out, exist_ok=True)
         written = []
@@ -806,6 +873,8 @@ def main(argv=None):
                           os.path.join(a.out, "success_table.png"))
         if a.sweep:
             sweep_plots(a.sweep, a.out)
+        if a.walk:
+            gait_figure(a.walk, os.path.join(a.out, "gait.png"))
     except PlotError as e:
         print("plot_results: error: %s" % e, file=sys.stderr)
         return 2
@@ -974,6 +1043,28 @@ def selftest():
                 failures.append("error does not name the folder: %s" % e)
         if main(["--runs", runs, "--results", os.path.join(tmp, "runs"), "--out", out]) != 2:
             failures.append("a folder given as --results did not fail with 2")
+        # a walk: two tripods stepping in turn
+        walk_dir = os.path.join(tmp, "walk")
+        os.makedirs(walk_dir)
+        with open(os.path.join(walk_dir, "walk.csv"), "w") as f:
+            cols = ["sim_time", "t_walk", "torso_x", "torso_y", "torso_z", "max_abs_effort"]
+            for leg in LEGS:
+                cols += ["swing_" + leg] + ["%s_%s_%s" % (w, a, leg) for w in ("desired", "actual")
+                                            for a in "xyz"]
+            f.write(",".join(cols) + "\n")
+            for i in range(400):
+                tw = i * 0.01
+                row = [20 + tw, tw, 0.08 * tw, 0.0, 0.21, 2000]
+                for j, leg in enumerate(LEGS):
+                    phase = (tw + (0.0 if leg in ("AR", "CR", "BL") else 1.0)) % 2.0
+                    z = -0.2 + (0.04 * math.sin(math.pi * phase) if phase < 1 else 0.0)
+                    row += [1 if phase < 1 else 0, 0.2, -0.3, z, 0.2, -0.3, z + 0.001]
+                f.write(",".join(str(v) for v in row) + "\n")
+        if main(["--walk", walk_dir, "--out", out]) != 0:
+            failures.append("plotting a synthetic walk failed")
+        check_png(os.path.join(out, "gait.png"))
+        if main(["--walk", os.path.join(tmp, "runs"), "--out", out]) != 2:
+            failures.append("a folder without walk.csv did not fail with 2")
         # a sweep: mass x surface, and a position on its own
         sweep = os.path.join(tmp, "sweep.json")
         with open(sweep, "w") as f:

@@ -445,7 +445,8 @@ class TipTracking : public LoopObserver {
 // tracking of the same cycle, so it observes after it
 class TimeSeries : public LoopObserver {
  public:
-  TimeSeries(const std::string& dir, const TipTracking& tracking) : tracking_(tracking) {
+  TimeSeries(const std::string& dir, const TipTracking& tracking)
+      : dir_(dir), tracking_(tracking) {
     std::filesystem::create_directories(dir);
     log_.open(dir + "/timeseries.csv");
     log_ << "sim_time,attempt,phase,segment,leg,desired_x,desired_y,desired_z,actual_x,actual_y,"
@@ -474,9 +475,39 @@ class TimeSeries : public LoopObserver {
     log_ << "\n";
   }
 
+  // a walk's cycles go to walk.csv beside: per leg in the air or not, and its desired and true
+  // tip (torso frame), the torso's world position and the largest current
+  void OnWalkCycle(sim::Simulation& sim, const WalkCycle& c) override {
+    CpuScope cpu(&cpu_ms);
+    if (!walk_.is_open()) {
+      walk_.open(dir_ + "/walk.csv");
+      walk_ << "sim_time,t_walk,torso_x,torso_y,torso_z,max_abs_effort";
+      for (const char* leg : kLegNames) {
+        walk_ << ",swing_" << leg;
+        for (const char* what : {"desired_", "actual_"}) {
+          for (const char* axis : {"x_", "y_", "z_"}) walk_ << "," << what << axis << leg;
+        }
+      }
+      walk_ << "\n";
+    }
+    const Eigen::Vector3d torso = sim.Torso().position;
+    double peak = 0;
+    for (int k = 0; k < kJoints; ++k) peak = std::max(peak, std::abs(c.bus.efforts[k]));
+    walk_ << sim.time() << "," << c.t_s << "," << torso.x() << "," << torso.y() << ","
+          << torso.z() << "," << peak;
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Eigen::Vector3d actual = sim.TipInTorso(leg);
+      walk_ << "," << (c.out.swing[leg] ? 1 : 0);
+      for (int i = 0; i < 3; ++i) walk_ << "," << c.out.tips[leg][i];
+      for (int i = 0; i < 3; ++i) walk_ << "," << actual[i];
+    }
+    walk_ << "\n";
+  }
+
  private:
+  std::string dir_;
   const TipTracking& tracking_;
-  std::ofstream log_;
+  std::ofstream log_, walk_;
 };
 
 // --- the trial, in phases --------------------------------------------------------------------
@@ -507,6 +538,7 @@ class TrialRun {
                         double t0);
   void Observe();
   void Walk();
+  void EnsureLog();  // run --log: the time series, from the first manipulation or walk on
   void Finish();
   // the outcome from the physics now: after the first attempt (final false) and at the end;
   // poses gets every object's pose, body frame at start
@@ -668,10 +700,7 @@ bool TrialRun::Attempt(int attempt) {
     video_->ShowPlan(sim_, det, ctl, behaviour_.key_point - 1);
   }
   if (attempt == 0) RecordFirstAttempt(ctl, legs);
-  if (!o_.log_dir.empty() && !log_) {
-    log_ = std::make_unique<TimeSeries>(o_.log_dir, tracking_);
-    loop_.Observe(log_.get());
-  }
+  EnsureLog();
   if (log_) log_->attempt = attempt + 1;
 
   manipulated_ = true;
@@ -759,6 +788,12 @@ void TrialRun::Observe() {
   loop_.Stand(o_.observe_s);
 }
 
+void TrialRun::EnsureLog() {
+  if (o_.log_dir.empty() || log_) return;
+  log_ = std::make_unique<TimeSeries>(o_.log_dir, tracking_);
+  loop_.Observe(log_.get());
+}
+
 // the scenario's walk, straight ahead from where the robot stands, and what it did
 void TrialRun::Walk() {
   if (!s_.walk.enabled) return;
@@ -767,6 +802,7 @@ void TrialRun::Walk() {
   w.gait = s_.walk.gait;
   w.commanded_m = s_.walk.distance_m;
   control::WalkController ctl(stance_, WalkParamsOf(s_));
+  EnsureLog();
   WalkWatch watch(sim_, w);
   loop_.Observe(&watch);
   const sim::TorsoPose from = sim_.Torso();
