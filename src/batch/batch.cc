@@ -420,6 +420,30 @@ void WriteManifest(const std::vector<scenario::Scenario>& scenarios, const Batch
   if (!same) WriteFileAtomic(o.out + "/batch.json", manifest.dump(2) + "\n");
 }
 
+// a folder that already holds another batch (other scenarios or trial counts): refused where a
+// run would resume into it without asking (the tasks of a job array)
+void CheckManifest(const std::vector<scenario::Scenario>& scenarios, const BatchOptions& o) {
+  std::ifstream in(o.out + "/batch.json");
+  if (!in) return;
+  json earlier;
+  try {
+    earlier = json::parse(in);
+  } catch (const json::exception&) {
+    return;  // unreadable: rewritten by the first task
+  }
+  auto names_and_trials = [](const json& m) {
+    std::vector<std::pair<std::string, int>> v;
+    for (const auto& sc : m.value("scenarios", json::array())) {
+      v.emplace_back(sc.value("name", ""), sc.value("trials", 0));
+    }
+    return v;
+  };
+  if (names_and_trials(earlier) != names_and_trials(Manifest(scenarios, o))) {
+    throw InputError(o.out + "/batch.json", "", "the folder holds another batch (other scenarios "
+                                                "or trial counts); give another --out");
+  }
+}
+
 }  // namespace
 
 std::vector<scenario::Scenario> ReadBatchScenarios(const BatchOptions& o) {
@@ -476,8 +500,9 @@ class Runner {
   }
 
  private:
-  // `own`: this process ran and published it; otherwise another writer did
-  void Progress(const Job& job, const json& rec, bool own) {
+  // who ran the trial whose record this is
+  enum class By { kThis, kThisButACopyWasKept, kAnother };
+  void Progress(const Job& job, const json& rec, By by) {
     records_->push_back(rec);
     ++done_;
     std::string outcome = rec.value("outcome", "error");
@@ -490,8 +515,10 @@ class Runner {
                    std::string(width - filled, '.').c_str(), done_, total_, tallies.c_str());
       if (done_ == total_) std::fprintf(stderr, "\n");
     } else {
+      static const char* kBy[] = {"", " (run here; another run's copy was published first)",
+                                  " (published by another run)"};
       std::fprintf(stderr, "[%zu/%zu] %s #%d %s%s\n", done_, total_, job.scenario->name.c_str(),
-                   job.trial, outcome.c_str(), own ? "" : " (published by another run)");
+                   job.trial, outcome.c_str(), kBy[static_cast<int>(by)]);
     }
   }
 
@@ -499,10 +526,14 @@ class Runner {
   // published, and the record counted is the published one (the same trial when a copy came first)
   void Publish(Job& job, const json* made) {
     if (made) WriteFileAtomic(job.slot.Staging() + "/result.json", made->dump(2) + "\n");
-    const bool own = job.slot.Publish();
+    const By by = job.slot.Publish() ? By::kThis : By::kThisButACopyWasKept;
     json rec;
-    if (!job.slot.Published(&rec)) throw RunError("lost the record of " + job.slot.Final());
-    Progress(job, rec, own);
+    if (!job.slot.Published(&rec)) {
+      // its copy dropped (taken over meanwhile) and the taker's not there yet: it comes later
+      held_elsewhere_.push_back(&job);
+      return;
+    }
+    Progress(job, rec, by);
   }
 
   void StartWorkers() {
@@ -511,12 +542,12 @@ class Runner {
       pending_.pop_front();
       json rec;
       if (job->slot.Published(&rec)) {
-        Progress(*job, rec, false);  // run meanwhile by another writer
+        Progress(*job, rec, By::kAnother);  // run meanwhile by another writer
       } else if (!job->slot.Claim()) {
         held_elsewhere_.push_back(job);
       } else if (job->slot.Published(&rec)) {
         job->slot.Release();  // published between the look and the claim
-        Progress(*job, rec, false);
+        Progress(*job, rec, By::kAnother);
       } else {
         running_.push_back({Spawn(o_, *job), job, std::chrono::steady_clock::now()});
       }
@@ -598,7 +629,7 @@ class Runner {
       json rec;
       Job* job = held_elsewhere_[i];
       if (job->slot.Published(&rec)) {
-        Progress(*job, rec, false);
+        Progress(*job, rec, By::kAnother);
       } else if (job->slot.LiveHolder().empty()) {
         pending_.push_back(job);
       } else {
@@ -685,13 +716,17 @@ int RunBatch(const BatchOptions& o) {
   if (!o.resume && fs::exists(o.out + "/trials")) {
     throw InputError(o.out, "--out", "holds an earlier batch; pass --resume or another --out");
   }
-  if (o.validate_only) return 0;
+  if (o.validate_only) {
+    CheckManifest(scenarios, o);
+    return 0;
+  }
   if (o.before_writing) o.before_writing(scenarios);
   fs::create_directories(o.out);
   WriteManifest(scenarios, o);
 
   auto wall0 = std::chrono::steady_clock::now();
   if (int stopped = Runner(o, todo, &records).Run()) return stopped;
+  if (o.no_report) return 0;
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return FinishBatch(scenarios, records, baseline, o.out, o.junit, wall, resumed, {});
 }

@@ -27,19 +27,30 @@ std::string FirstLine(const std::string& path) {
   return line;
 }
 
-// field 22 of /proc/PID/stat, the process's start time in clock ticks since boot; 0 when the
-// process does not exist
-unsigned long long StartTicks(long pid) {
+// a process of this machine as /proc/PID/stat shows it: its state (field 3) and its start time
+// in clock ticks since boot (field 22); start 0 when there is no such process
+struct ProcState {
+  char state = 0;
+  unsigned long long start_ticks = 0;
+};
+ProcState ReadProc(long pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   size_t close = text.rfind(')');  // the command name may hold spaces and parentheses
-  if (close == std::string::npos) return 0;
+  ProcState p;
+  if (close == std::string::npos) return p;
   std::istringstream rest(text.substr(close + 1));
   std::string field;
   for (int i = 3; i <= 22 && (rest >> field); ++i) {
-    if (i == 22) return std::strtoull(field.c_str(), nullptr, 10);
+    if (i == 3) p.state = field[0];
+    if (i == 22) p.start_ticks = std::strtoull(field.c_str(), nullptr, 10);
   }
-  return 0;
+  return p;
+}
+
+std::string PidNamespace() {
+  std::error_code ec;
+  return fs::read_symlink("/proc/self/ns/pid", ec).string();
 }
 
 double AgeSeconds(const struct stat& st) {
@@ -51,8 +62,8 @@ double AgeSeconds(const struct stat& st) {
 }  // namespace
 
 json Holder::ToJson() const {
-  return {{"host", host}, {"boot_id", boot_id}, {"pid", pid}, {"start_ticks", start_ticks},
-          {"task", task}};
+  return {{"host", host}, {"boot_id", boot_id}, {"pid_ns", pid_ns}, {"pid", pid},
+          {"start_ticks", start_ticks}, {"task", task}};
 }
 
 const Holder& Me() {
@@ -62,8 +73,9 @@ const Holder& Me() {
     ::gethostname(name, sizeof(name) - 1);
     h.host = name;
     h.boot_id = FirstLine("/proc/sys/kernel/random/boot_id");
+    h.pid_ns = PidNamespace();
     h.pid = ::getpid();
-    h.start_ticks = StartTicks(h.pid);
+    h.start_ticks = ReadProc(h.pid).start_ticks;
     if (const char* job = std::getenv("SLURM_JOB_ID")) {
       h.task = job;
       if (const char* a = std::getenv("SLURM_ARRAY_JOB_ID")) {
@@ -116,14 +128,18 @@ bool TrialSlot::Stale(const std::string& claim_path) const {
   }
   if (holder.is_object() && holder.value("released", false)) return true;
   if (holder.is_object() && holder.value("host", "") == Me().host &&
-      holder.value("boot_id", "") == Me().boot_id) {
-    // this machine since its last boot: the holder is gone when its pid no longer runs with the
-    // start time it had
-    const long pid = holder.value("pid", 0L);
-    return StartTicks(pid) != holder.value("start_ticks", 0ULL);
+      holder.value("boot_id", "") == Me().boot_id && holder.value("pid_ns", "") == Me().pid_ns) {
+    // this machine since its last boot, the same pid namespace: the holder is gone when its pid
+    // no longer runs with the start time it had, or is a zombie; a stopped one (^Z, SIGSTOP) is
+    // judged by its heartbeat, as one elsewhere
+    const ProcState p = ReadProc(holder.value("pid", 0L));
+    if (p.start_ticks != holder.value("start_ticks", 0ULL) || p.state == 'Z' || p.state == 'X') {
+      return true;
+    }
+    if (p.state != 'T' && p.state != 't') return false;
   }
-  // another machine (or this one before a reboot, or a namesake: two nodes may share a name
-  // inside containers): judged by the heartbeat alone
+  // another machine (or this one before a reboot, another container, a namesake): judged by the
+  // heartbeat alone
   return AgeSeconds(st) > stale_after_s_;
 }
 
@@ -186,10 +202,25 @@ void TrialSlot::Heartbeat() const {
   if (generation_ >= 0) ::utimensat(AT_FDCWD, ClaimPath(generation_).c_str(), nullptr, 0);
 }
 
+bool TrialSlot::StillHeld() const {
+  if (generation_ < 0 || fs::exists(ClaimPath(generation_ + 1))) return false;
+  std::ifstream in(ClaimPath(generation_));
+  try {
+    const json h = json::parse(in);
+    return h.value("host", "") == Me().host && h.value("pid", 0L) == Me().pid &&
+           !h.value("released", false);
+  } catch (const json::exception&) {
+    return false;
+  }
+}
+
 bool TrialSlot::Publish() {
   std::error_code ec;
   bool published = false;
-  for (int attempt = 0; attempt < 2 && !published; ++attempt) {
+  // taken over while this process was silent (stopped, a node paused): the taker's copy is the
+  // one to keep; this one is dropped, never published over it
+  const bool held = StillHeld();
+  for (int attempt = 0; held && attempt < 2 && !published; ++attempt) {
     if (::rename(staging_.c_str(), final_.c_str()) == 0) {
       published = true;
       break;
@@ -197,15 +228,17 @@ bool TrialSlot::Publish() {
     if (errno != EEXIST && errno != ENOTEMPTY) {
       throw RunError("cannot publish " + staging_ + " as " + final_ + ": " + std::strerror(errno));
     }
-    json record;
-    if (Published(&record)) break;  // a copy came first: it stays
+    // a copy came first: it stays, readable now or not
+    if (fs::exists(final_ + "/result.json")) break;
     // a folder without a record: an older legipulate's killed run, moved aside and removed
     const std::string aside = dir_ + "/." + std::to_string(trial_) + ".stale." + Me().host + "." +
                               std::to_string(Me().pid);
     if (::rename(final_.c_str(), aside.c_str()) == 0) fs::remove_all(aside, ec);
   }
   if (!published) fs::remove_all(staging_, ec);
-  for (int g = 0; fs::exists(ClaimPath(g)); ++g) fs::remove(ClaimPath(g), ec);
+  if (held) {
+    for (int g = 0; fs::exists(ClaimPath(g)); ++g) fs::remove(ClaimPath(g), ec);
+  }
   generation_ = -1;
   return published;
 }

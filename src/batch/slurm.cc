@@ -41,8 +41,14 @@ std::string Header(const SlurmOptions& o, const std::string& name, const std::st
     << "#SBATCH --open-mode=append\n";
   if (!o.partition.empty()) s << "#SBATCH --partition=" << Quoted(o.partition) << "\n";
   if (!o.time.empty()) s << "#SBATCH --time=" << o.time << "\n";
-  for (const auto& a : o.sbatch_args) s << "#SBATCH " << a << "\n";
   return s.str();
+}
+
+// the user's own sbatch options, after the job's (a later line overrides an earlier one)
+std::string UserLines(const SlurmOptions& o) {
+  std::string s;
+  for (const auto& a : o.sbatch_args) s += "#SBATCH " + a + "\n";
+  return s;
 }
 
 std::string ArrayScript(const SlurmOptions& o) {
@@ -51,13 +57,15 @@ std::string ArrayScript(const SlurmOptions& o) {
     << "#SBATCH --array=0-" << o.tasks - 1 << "\n"
     << "#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n"
     << "#SBATCH --requeue\n"
+    << UserLines(o)
     << "# Written by `legipulate slurm`. Task i of " << o.tasks << " runs the shard i/" << o.tasks
     << " of the " << o.command << ",\n"
     << "# resumed into the shared folder: a task requeued or run again skips the trials already\n"
-    << "# published there and takes over those its killed run held. One trial process per CPU.\n"
+    << "# published there and takes over those its killed run held. One trial process per CPU;\n"
+    << "# no report of its own (the merge job writes the folder's).\n"
     << Quoted(o.executable) << " " << o.command << Words(o.task_args) << " --out "
     << Quoted(o.out) << " --shard \"${SLURM_ARRAY_TASK_ID}/" << o.tasks << "\""
-    << " --resume --jobs \"${SLURM_CPUS_PER_TASK:-1}\"\n"
+    << " --resume --no-report --jobs \"${SLURM_CPUS_PER_TASK:-1}\"\n"
     << "rc=$?\n"
     << "# 1: this shard's trials miss an expectation, which only the merged report can judge\n"
     << "[ \"$rc\" -le 1 ] || exit \"$rc\"\n";
@@ -68,6 +76,7 @@ std::string MergeScript(const SlurmOptions& o) {
   std::ostringstream s;
   s << Header(o, "legipulate-merge", o.out + "/slurm/merge-%j.out")
     << "#SBATCH --cpus-per-task=1\n"
+    << UserLines(o)
     << "# Written by `legipulate slurm`; runs after every task of the array has ended\n"
     << "# (afterany). Runs no trial: summarises the shared folder as the " << o.command << "\n"
     << "# unsharded would (results.json, trials.csv" << (o.command == "sweep" ? ", sweep.json" : "")
@@ -86,7 +95,8 @@ void WriteScript(const std::string& path, const std::string& text) {
 
 // sbatch --parsable's job id ("123" or "123;cluster"); "" with the message on stderr on failure
 std::string Submit(const SlurmOptions& o, const std::vector<std::string>& args) {
-  std::string cmd = Quoted(o.sbatch) + " --parsable" + Words(args) + " 2>&1";
+  // stdout only: sbatch's warnings and a site's submit filter speak on stderr, which passes
+  std::string cmd = Quoted(o.sbatch) + " --parsable" + Words(args);
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return "";
   std::string out;
@@ -95,6 +105,7 @@ std::string Submit(const SlurmOptions& o, const std::vector<std::string>& args) 
   while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
   const int status = ::pclose(p);
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  out = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);  // last line
   const std::string id = out.substr(0, out.find(';'));
   if (status != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
     std::fprintf(stderr, "legipulate: %s failed: %s\n", cmd.c_str(), out.c_str());
@@ -124,6 +135,19 @@ int RunSlurm(const SlurmOptions& o) {
       throw InputError("--sbatch-arg", "", "expected an sbatch option such as --qos=low, got '" +
                                                a + "' (give it as --sbatch-arg=--qos=low)");
     }
+    for (const char* own : {"--array", "-a", "--output", "-o", "--error", "-e", "--dependency",
+                            "-d", "--open-mode", "--cpus-per-task", "-c"}) {
+      const std::string name = a.substr(0, a.find('='));
+      if (name == own || (own[1] != '-' && a.rfind(own, 0) == 0 && name.size() > 1 &&
+                          name[1] != '-')) {
+        throw InputError("--sbatch-arg", "", "'" + a + "': the job sets " + own +
+                                                 " itself (--tasks, --cpus-per-task, --out)");
+      }
+    }
+  }
+  if (o.out.find('%') != std::string::npos) {
+    throw InputError("--out", "", "'" + o.out + "': a % would be read by Slurm as a pattern in "
+                                                "the log files' names");
   }
   const std::string array = o.out + "/slurm/array.sh", merge = o.out + "/slurm/merge.sh";
   WriteScript(array, ArrayScript(o));

@@ -517,6 +517,7 @@ int RunSweep(const SweepOptions& o) {
   b.trial_timeout_s = o.trial_timeout_s;
   b.collect = o.collect;
   b.validate_only = o.validate_only;
+  b.no_report = o.no_report;
   b.kind = "sweep";
   b.before_writing = [&](std::vector<scenario::Scenario>& scenarios) {
     for (size_t i = 0; i < variants.size(); ++i) {
@@ -526,7 +527,8 @@ int RunSweep(const SweepOptions& o) {
     }
   };
   int code = RunBatch(b);
-  if (o.validate_only || code > 1) return code;  // checked only, or stopped by a signal
+  // checked only, a task of a job array (no report), or stopped by a signal
+  if (o.validate_only || o.no_report || code > 1) return code;
 
   json results;
   {

@@ -78,6 +78,8 @@ void AddBatchOptions(CLI::App* c, legi::batch::BatchOptions* bo, std::string* sh
     c->add_flag("--collect", bo->collect,
                 "Run no trial: summarise the trials the output folder holds (a job array's merge "
                 "step); a missing trial makes the exit code 1");
+    c->add_flag("--no-report", bo->no_report,
+                "Run the trials only, no results.json or trials.csv (a job array's tasks)");
   }
   c->add_option("--baseline", bo->baseline, "results.json to compare success rates with");
   c->add_option("--junit", bo->junit, "Write a JUnit XML report");
@@ -105,6 +107,9 @@ void AddSweepOptions(CLI::App* c, legi::batch::SweepOptions* so, std::string* sh
     c->add_flag("--collect", so->collect,
                 "Run no trial: summarise the trials the output folder holds (a job array's merge "
                 "step); a missing trial makes the exit code 1");
+    c->add_flag("--no-report", so->no_report,
+                "Run the trials only, no results.json, trials.csv or sweep.json (a job array's "
+                "tasks)");
   }
   c->add_option("--trial-timeout", so->trial_timeout_s, "Seconds before a trial is killed")
       ->check(Positive())->capture_default_str();
@@ -118,7 +123,7 @@ std::string Absolute(const std::string& path) {
 // would (a bad scenario or option: exit 2, nothing written), then the job written
 int Slurm(legi::batch::SlurmOptions slo, std::vector<std::string> extras) {
   for (const std::string& a : extras) {
-    for (const char* own : {"--jobs", "--out", "--shard", "--resume", "--collect"}) {
+    for (const char* own : {"--jobs", "--out", "--shard", "--resume", "--collect", "--no-report"}) {
       if (a == own || a.rfind(std::string(own) + "=", 0) == 0) {
         throw legi::InputError(own, "", std::string("set by the job itself (") +
                                             (a.rfind("--jobs", 0) == 0 ? "--cpus-per-task"

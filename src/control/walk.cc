@@ -204,10 +204,11 @@ WalkOutput WalkController::Tick(double t, const BusReadings& bus) {
     }
     PerLeg<bool> planned_swing;
     TipsAt(t, &planned_swing);
-    if (t > 0) Odometry(measured, planned_swing);
+    if (have_measured_) Odometry(measured, planned_swing);
     Replan(t);
     out.tips = TipsAt(t, &out.swing);
     last_measured_ = measured;
+    have_measured_ = true;
     last_swing_ = out.swing;
     if (t >= end_) {
       done_ = true;

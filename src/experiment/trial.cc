@@ -379,6 +379,9 @@ class WalkWatch : public LoopObserver {
     const mjModel* m = sim.model();
     robot_root_ = m->body_rootid[sim.robot().root_body];
     for (size_t i = 0; i < sim.object_bodies().size(); ++i) {
+      // an object low enough to step over is no obstacle (docs/outcomes.md): stepping on it is
+      // not running into it
+      if (sim.world().objects[i].spec.Height() < kStepOverHeight) continue;
       object_of_body_[sim.object_bodies()[i]] = static_cast<int>(i);
     }
   }
@@ -808,11 +811,13 @@ void TrialRun::Walk() {
   const sim::TorsoPose from = sim_.Torso();
   const double t0 = sim_.time();
   watch.walking = true;
-  loop_.Walk(ctl, ctl.duration_s() + o_.max_motion_s);
-  w.duration_s = sim_.time() - t0;
-  loop_.Stand(o_.walk_settle_s);
+  // the odometry may stretch the cruise (Replan: up to twice the distance)
+  const double longest = 2 * s_.walk.distance_m / s_.walk.speed_m_s + 3 * ctl.period_s();
+  loop_.Walk(ctl, std::max(ctl.duration_s(), longest) + o_.max_motion_s);
   watch.walking = false;
   loop_.Unobserve(&watch);
+  w.duration_s = sim_.time() - t0;
+  loop_.Stand(o_.walk_settle_s);
   const sim::TorsoPose to = sim_.Torso();
   const Eigen::Vector3d d = to.position - from.position;
   const double c = std::cos(from.yaw_rad), sn = std::sin(from.yaw_rad);

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -107,6 +108,43 @@ TEST(TrialSlot, AnotherHostsClaimIsTakenOverOnlyWhenSilent) {
   ASSERT_TRUE(held.Claim());
   held.Release();
   EXPECT_TRUE(TrialSlot(dir2, 5, 3600).Claim());
+}
+
+double AgeOf(const std::string& path) {
+  struct stat st {};
+  EXPECT_EQ(::stat(path.c_str(), &st), 0) << path;
+  const double now =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return now - (st.st_mtim.tv_sec + st.st_mtim.tv_nsec * 1e-9);
+}
+
+TEST(TrialSlot, TheHeartbeatKeepsAClaimFresh) {
+  const std::string dir = TempDir("beat") + "/trials/s";
+  TrialSlot slot(dir, 0);
+  ASSERT_TRUE(slot.Claim());
+  const std::string claim = dir + "/.0.claim.0";
+  struct timespec old[2] = {{0, 0}, {0, 0}};
+  old[0].tv_sec = old[1].tv_sec = std::time(nullptr) - 600;
+  ASSERT_EQ(::utimensat(AT_FDCWD, claim.c_str(), old, 0), 0);
+  EXPECT_GT(AgeOf(claim), 590);
+  slot.Heartbeat();
+  EXPECT_LT(AgeOf(claim), 5);
+}
+
+TEST(TrialSlot, AHolderTakenOverWhileSilentDropsItsCopy) {
+  const std::string dir = TempDir("silent") + "/trials/s";
+  TrialSlot slow(dir, 2);
+  ASSERT_TRUE(slow.Claim());
+  fs::create_directories(slow.Staging());
+  std::ofstream(slow.Staging() + "/result.json") << R"({"outcome": "error", "trial": 2})";
+  // another host judged it gone and took the trial over (the next generation)
+  const json taker = {{"host", "node-that-is-not-this-one"}, {"pid", 1}, {"task", "7_2"}};
+  WriteClaim(dir + "/.2.claim.1", taker, 0);
+  EXPECT_FALSE(slow.Publish());
+  json rec;
+  EXPECT_FALSE(slow.Published(&rec)) << "the silent holder's copy is never published";
+  EXPECT_FALSE(fs::exists(slow.Staging()));
+  EXPECT_TRUE(fs::exists(dir + "/.2.claim.1")) << "the taker's claim stays";
 }
 
 // a fast scenario pair: nothing in front (under a second a trial), and a box out of reach

@@ -37,8 +37,12 @@ struct BatchOptions {
   // run no trial: summarise what `out` holds (the merge step of a job array); a trial nobody
   // published is listed in results.json's trials_missing and makes the exit code 1
   bool collect = false;
-  // check everything as a run would, then return 0 without writing anything
+  // check everything as a run would, then return 0 without writing anything; also refuses an
+  // `out` whose batch.json lists other scenarios or trial counts (a job array resumes blindly)
   bool validate_only = false;
+  // run the trials only: no results.json, trials.csv (nor a sweep's sweep.json), exit code 0
+  // unless stopped (the tasks of a job array: the merge step writes the folder's report)
+  bool no_report = false;
   // seconds without a heartbeat after which another host's claim on a trial is taken over
   // (shared_folder.h)
   double stale_after_s = 120;

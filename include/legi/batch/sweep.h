@@ -72,6 +72,7 @@ struct SweepOptions {
   double trial_timeout_s = 600;
   bool collect = false;            // run no trial: summarise what `out` holds (BatchOptions)
   bool validate_only = false;      // check everything, write nothing, return 0
+  bool no_report = false;          // run the trials only (BatchOptions)
 };
 
 // Checks everything, writes the variants, runs their trials with RunBatch and writes

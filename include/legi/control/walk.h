@@ -111,6 +111,7 @@ class WalkController {
   double last_t_ = 0;
   bool started_ = false;
   PerLeg<Eigen::Vector3d> last_measured_;
+  bool have_measured_ = false;
   PerLeg<bool> last_swing_{};
   double odometry_m_ = 0;
 };
