@@ -208,6 +208,72 @@ int Run(const std::string& file, int trial, bool seed_given, long long seed, std
   return r.success ? kExitOk : kExitFailed;
 }
 
+// `legipulate perceive`: the pipeline on a scenario's first frame or on a recorded cloud
+int Perceive(const std::string& p_scenario, const std::string& p_cloud, const std::string& p_pose,
+             const std::string& p_workspace, const std::string& p_out, const std::string& p_save) {
+  if (p_scenario.empty() && p_cloud.empty()) {
+    throw legi::InputError("perceive", "", "give --scenario or --cloud");
+  }
+  legi::perception::Detection d;
+  if (!p_cloud.empty()) {
+    // what the cloud was placed and cropped with, said beside the result
+    legi::perception::PcdPlacement used;
+    d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save, &used);
+    const legi::perception::CameraPose& pose = used.camera_pose;
+    const legi::perception::Workspace& w = used.workspace;
+    std::fprintf(stderr,
+                 "perceive: camera pose %.3f %.3f %.3f m, roll %.1f pitch %.1f yaw %.1f deg "
+                 "(the camera's body frame, x forward y left z up, in the robot's body "
+                 "frame)%s\n"
+                 "perceive: workspace x %.3f..%.3f y %.3f..%.3f z %.3f..%.3f m (body "
+                 "frame)%s\n",
+                 pose.x_m, pose.y_m, pose.z_m, pose.roll_rad * 180 / M_PI,
+                 pose.pitch_rad * 180 / M_PI, pose.yaw_rad * 180 / M_PI,
+                 p_pose.empty() ? " [Weaver's D435 mount]" : "", w.x_min_m, w.x_max_m,
+                 w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m,
+                 p_workspace.empty() ? " [the default]" : "");
+  } else {
+    if (!p_pose.empty()) {
+      throw legi::InputError("--camera-pose", "", "only with --cloud (a scenario has its camera)");
+    }
+    d = legi::experiment::PerceiveScenario(legi::scenario::LoadScenario(p_scenario),
+                                           p_workspace, p_save);
+  }
+  for (const std::string& w : d.warnings) std::fprintf(stderr, "perceive: warning: %s\n", w.c_str());
+  std::string text = d.ToJson().dump(2) + "\n";
+  if (p_out.empty()) {
+    std::fputs(text.c_str(), stdout);
+  } else {
+    legi::batch::WriteFileAtomic(p_out, text);
+    std::printf("%s\n", d.detected ? "detected" : ("not detected: " + d.failure).c_str());
+  }
+  return kExitOk;
+}
+
+// `legipulate slurm`'s own options; the batch's or sweep's come after them (Slurm())
+CLI::App* AddSlurm(CLI::App* app, legi::batch::SlurmOptions* slo) {
+  CLI::App* slurm = app->add_subcommand(
+      "slurm", "Write (and with --submit, submit) a batch or sweep as a Slurm job array and a "
+               "merge job after it");
+  slurm->allow_extras();
+  slurm->add_option("command", slo->command, "batch or sweep, then its arguments")
+      ->required()
+      ->check(CLI::IsMember({"batch", "sweep"}));
+  slurm->add_option("--tasks", slo->tasks, "Array tasks: task i runs the shard i/K")
+      ->required()->check(AtLeast(1));
+  slurm->add_option("--out", slo->out, "The shared output folder (on a filesystem every node sees)")
+      ->required();
+  slurm->add_option("--partition", slo->partition, "Slurm partition");
+  slurm->add_option("--time", slo->time, "Time limit of each job, HH:MM:SS or D-HH:MM:SS");
+  slurm->add_option("--cpus-per-task", slo->cpus_per_task, "CPUs of each task: its --jobs")
+      ->check(AtLeast(1))->capture_default_str();
+  slurm->add_option("--sbatch-arg", slo->sbatch_args,
+                    "Another sbatch option for both jobs (--sbatch-arg=--qos=low); repeatable")
+      ->allow_extra_args(false);
+  slurm->add_flag("--submit", slo->submit, "Submit both with sbatch and print their job ids");
+  return slurm;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -244,26 +310,8 @@ int main(int argc, char** argv) {
   AddSweepOptions(sweep, &so, &sweep_shard, true);
 
   // slurm
-  CLI::App* slurm = app.add_subcommand(
-      "slurm", "Write (and with --submit, submit) a batch or sweep as a Slurm job array and a "
-               "merge job after it");
   legi::batch::SlurmOptions slo;
-  slurm->allow_extras();
-  slurm->add_option("command", slo.command, "batch or sweep, then its arguments")
-      ->required()
-      ->check(CLI::IsMember({"batch", "sweep"}));
-  slurm->add_option("--tasks", slo.tasks, "Array tasks: task i runs the shard i/K")
-      ->required()->check(AtLeast(1));
-  slurm->add_option("--out", slo.out, "The shared output folder (on a filesystem every node sees)")
-      ->required();
-  slurm->add_option("--partition", slo.partition, "Slurm partition");
-  slurm->add_option("--time", slo.time, "Time limit of each job, HH:MM:SS or D-HH:MM:SS");
-  slurm->add_option("--cpus-per-task", slo.cpus_per_task, "CPUs of each task: its --jobs")
-      ->check(AtLeast(1))->capture_default_str();
-  slurm->add_option("--sbatch-arg", slo.sbatch_args,
-                    "Another sbatch option for both jobs (--sbatch-arg=--qos=low); repeatable")
-      ->allow_extra_args(false);
-  slurm->add_flag("--submit", slo.submit, "Submit both with sbatch and print their job ids");
+  CLI::App* slurm = AddSlurm(&app, &slo);
 
   // status
   CLI::App* status = app.add_subcommand(
@@ -322,45 +370,7 @@ int main(int argc, char** argv) {
       std::fputs((st_json ? j.dump(2) + "\n" : legi::batch::StatusText(st_dir, j)).c_str(), stdout);
       return kExitOk;
     }
-    if (*perceive) {
-      if (p_scenario.empty() && p_cloud.empty()) {
-        throw legi::InputError("perceive", "", "give --scenario or --cloud");
-      }
-      legi::perception::Detection d;
-      if (!p_cloud.empty()) {
-        // what the cloud was placed and cropped with, said beside the result
-        legi::perception::PcdPlacement used;
-        d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save, &used);
-        const legi::perception::CameraPose& pose = used.camera_pose;
-        const legi::perception::Workspace& w = used.workspace;
-        std::fprintf(stderr,
-                     "perceive: camera pose %.3f %.3f %.3f m, roll %.1f pitch %.1f yaw %.1f deg "
-                     "(the camera's body frame, x forward y left z up, in the robot's body "
-                     "frame)%s\n"
-                     "perceive: workspace x %.3f..%.3f y %.3f..%.3f z %.3f..%.3f m (body "
-                     "frame)%s\n",
-                     pose.x_m, pose.y_m, pose.z_m, pose.roll_rad * 180 / M_PI,
-                     pose.pitch_rad * 180 / M_PI, pose.yaw_rad * 180 / M_PI,
-                     p_pose.empty() ? " [Weaver's D435 mount]" : "", w.x_min_m, w.x_max_m,
-                     w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m,
-                     p_workspace.empty() ? " [the default]" : "");
-      } else {
-        if (!p_pose.empty()) {
-          throw legi::InputError("--camera-pose", "", "only with --cloud (a scenario has its camera)");
-        }
-        d = legi::experiment::PerceiveScenario(legi::scenario::LoadScenario(p_scenario),
-                                               p_workspace, p_save);
-      }
-      for (const std::string& w : d.warnings) std::fprintf(stderr, "perceive: warning: %s\n", w.c_str());
-      std::string text = d.ToJson().dump(2) + "\n";
-      if (p_out.empty()) {
-        std::fputs(text.c_str(), stdout);
-      } else {
-        legi::batch::WriteFileAtomic(p_out, text);
-        std::printf("%s\n", d.detected ? "detected" : ("not detected: " + d.failure).c_str());
-      }
-      return kExitOk;
-    }
+    if (*perceive) return Perceive(p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save);
   } catch (const legi::InputError& e) {
     std::fprintf(stderr, "legipulate: %s\n", e.what());
     return kExitBadInput;

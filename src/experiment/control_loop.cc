@@ -49,12 +49,13 @@ void ControlLoop::Stand(double seconds) {
   }
 }
 
-void ControlLoop::Manipulate(control::ManipulationController& ctl, double max_s) {
+template <typename Controller, typename Notify>
+void ControlLoop::Run(Controller& ctl, double max_s, const char* what, Notify notify) {
   const double t0 = sim_.time();
   const int max_steps = static_cast<int>(max_s / sim_.timestep());
   for (int step = 0; !ctl.done(); ++step) {
     if (step > max_steps) {
-      throw RunError("manipulation did not finish in " + std::to_string(max_s) + " s");
+      throw RunError(std::string(what) + " did not finish in " + std::to_string(max_s) + " s");
     }
     if (step % bus_steps_ == 0) {
       const double cpu0 = ThreadCpuMs();
@@ -62,37 +63,30 @@ void ControlLoop::Manipulate(control::ManipulationController& ctl, double max_s)
       const control::BusReadings bus = ReadBus(sim_);
       const double cpu1 = ThreadCpuMs();
       const double t = sim_.time() - t0;
-      const control::ControlOutput out = ctl.Tick(t, bus);
+      const auto out = ctl.Tick(t, bus);
       physics_cpu_ms_ += cpu1 - cpu0;
       control_cpu_ms_ += ThreadCpuMs() - cpu1;
-      const Cycle cycle{t, bus, out, ctl};
-      for (LoopObserver* o : observers_) o->OnCycle(sim_, cycle);
+      notify(t, bus, out);
       for (int k = 0; k < kJoints; ++k) sim_.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
     }
     Step();
   }
 }
 
+void ControlLoop::Manipulate(control::ManipulationController& ctl, double max_s) {
+  Run(ctl, max_s, "manipulation",
+      [&](double t, const control::BusReadings& bus, const control::ControlOutput& out) {
+        const Cycle cycle{t, bus, out, ctl};
+        for (LoopObserver* o : observers_) o->OnCycle(sim_, cycle);
+      });
+}
+
 void ControlLoop::Walk(control::WalkController& ctl, double max_s) {
-  const double t0 = sim_.time();
-  const int max_steps = static_cast<int>(max_s / sim_.timestep());
-  for (int step = 0; !ctl.done(); ++step) {
-    if (step > max_steps) throw RunError("walk did not finish in " + std::to_string(max_s) + " s");
-    if (step % bus_steps_ == 0) {
-      const double cpu0 = ThreadCpuMs();
-      sim_.BusCycle();
-      const control::BusReadings bus = ReadBus(sim_);
-      const double cpu1 = ThreadCpuMs();
-      const double t = sim_.time() - t0;
-      const control::WalkOutput out = ctl.Tick(t, bus);
-      physics_cpu_ms_ += cpu1 - cpu0;
-      control_cpu_ms_ += ThreadCpuMs() - cpu1;
-      const WalkCycle cycle{t, bus, out, ctl};
-      for (LoopObserver* o : observers_) o->OnWalkCycle(sim_, cycle);
-      for (int k = 0; k < kJoints; ++k) sim_.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
-    }
-    Step();
-  }
+  Run(ctl, max_s, "walk",
+      [&](double t, const control::BusReadings& bus, const control::WalkOutput& out) {
+        const WalkCycle cycle{t, bus, out, ctl};
+        for (LoopObserver* o : observers_) o->OnWalkCycle(sim_, cycle);
+      });
 }
 
 }  // namespace legi::experiment

@@ -81,6 +81,10 @@ class ControlLoop {
 
  private:
   void Step();
+  // a controller ticked on each bus cycle's readings until done, its goals to the servos;
+  // notify(t, bus, output) for the observers
+  template <typename Controller, typename Notify>
+  void Run(Controller& ctl, double max_s, const char* what, Notify notify);
 
   sim::Simulation& sim_;
   int bus_steps_;
