@@ -409,28 +409,29 @@ json Manifest(const std::vector<scenario::Scenario>& scenarios, const BatchOptio
   return m;
 }
 
+// the folder's batch.json; null when there is none or it does not parse
+json ReadManifest(const std::string& out) {
+  std::ifstream in(out + "/batch.json");
+  if (!in) return nullptr;
+  try {
+    return json::parse(in);
+  } catch (const json::exception&) {
+    return nullptr;
+  }
+}
+
 void WriteManifest(const std::vector<scenario::Scenario>& scenarios, const BatchOptions& o) {
   const json manifest = Manifest(scenarios, o);
-  std::ifstream in(o.out + "/batch.json");
-  bool same = false;
-  try {
-    same = in && json::parse(in) == manifest;
-  } catch (const json::exception&) {
+  if (ReadManifest(o.out) != manifest) {
+    WriteFileAtomic(o.out + "/batch.json", manifest.dump(2) + "\n");
   }
-  if (!same) WriteFileAtomic(o.out + "/batch.json", manifest.dump(2) + "\n");
 }
 
 // a folder that already holds another batch (other scenarios or trial counts): refused where a
 // run would resume into it without asking (the tasks of a job array)
 void CheckManifest(const std::vector<scenario::Scenario>& scenarios, const BatchOptions& o) {
-  std::ifstream in(o.out + "/batch.json");
-  if (!in) return;
-  json earlier;
-  try {
-    earlier = json::parse(in);
-  } catch (const json::exception&) {
-    return;  // unreadable: rewritten by the first task
-  }
+  const json earlier = ReadManifest(o.out);
+  if (earlier.is_null()) return;  // none, or unreadable: written by the first task
   auto names_and_trials = [](const json& m) {
     std::vector<std::pair<std::string, int>> v;
     for (const auto& sc : m.value("scenarios", json::array())) {
@@ -782,15 +783,14 @@ int Merge(const std::vector<std::string>& inputs, const std::string& out,
     }
     std::sort(files.begin(), files.end());
     for (const auto& path : files) {
-      const fs::directory_entry e(path);
       json rec;
-      if (!ReadRecord(e.path().string(), &rec)) {
-        throw InputError(e.path().string(), "", "not a trial record");
+      if (!ReadRecord(path.string(), &rec)) {
+        throw InputError(path.string(), "", "not a trial record");
       }
       auto key = std::make_pair(rec.value("scenario", ""), rec.value("trial", -1));
       auto it = by_key.find(key);
       if (it == by_key.end()) {
-        by_key[key] = {rec, e.path().string()};
+        by_key[key] = {rec, path.string()};
         continue;
       }
       // the same trial in two shards: fine when they agree (wall times aside)
@@ -801,7 +801,7 @@ int Merge(const std::vector<std::string>& inputs, const std::string& out,
         j->erase("cpu_ms");
       }
       if (a != b) {
-        throw InputError(e.path().string(), key.first + " trial " + std::to_string(key.second),
+        throw InputError(path.string(), key.first + " trial " + std::to_string(key.second),
                          "differs from " + it->second.second);
       }
     }

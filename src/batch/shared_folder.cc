@@ -143,11 +143,17 @@ bool TrialSlot::Stale(const std::string& claim_path) const {
   return AgeSeconds(st) > stale_after_s_;
 }
 
-std::string TrialSlot::LiveHolder() const {
+int TrialSlot::Generations() const {
   int g = 0;
-  while (fs::exists(ClaimPath(g + 1))) ++g;
-  const std::string path = ClaimPath(g);
-  if (!fs::exists(path) || Stale(path)) return "";
+  while (fs::exists(ClaimPath(g))) ++g;
+  return g;
+}
+
+std::string TrialSlot::LiveHolder() const {
+  const int g = Generations();
+  if (g == 0) return "";
+  const std::string path = ClaimPath(g - 1);
+  if (Stale(path)) return "";
   std::ifstream in(path);
   try {
     json h = json::parse(in);
@@ -160,9 +166,7 @@ std::string TrialSlot::LiveHolder() const {
 
 bool TrialSlot::Claim() {
   fs::create_directories(dir_);
-  // the newest claim: generations are made one after the other and only removed all together
-  int g = 0;
-  while (fs::exists(ClaimPath(g))) ++g;
+  const int g = Generations();
   json previous;
   if (g > 0) {
     const std::string newest = ClaimPath(g - 1);
@@ -237,7 +241,7 @@ bool TrialSlot::Publish() {
   }
   if (!published) fs::remove_all(staging_, ec);
   if (held) {
-    for (int g = 0; fs::exists(ClaimPath(g)); ++g) fs::remove(ClaimPath(g), ec);
+    for (int g = Generations() - 1; g >= 0; --g) fs::remove(ClaimPath(g), ec);
   }
   generation_ = -1;
   return published;

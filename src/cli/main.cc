@@ -153,12 +153,16 @@ int Slurm(legi::batch::SlurmOptions slo, std::vector<std::string> extras) {
     args->push_back(option);
     args->push_back(value);
   };
+  // an option of both batch and sweep, passed on as given
+  auto passed_on = [&](const char* option) {
+    if (sub.get_option(option)->count()) {
+      with(&slo.task_args, option, sub.get_option(option)->as<std::string>());
+    }
+  };
   if (slo.command == "batch") {
     for (auto& in : bo.inputs) slo.task_args.push_back(Absolute(in));
-    if (bo.trials > 0) with(&slo.task_args, "--trials", std::to_string(bo.trials));
-    if (sub.get_option("--trial-timeout")->count()) {
-      with(&slo.task_args, "--trial-timeout", sub.get_option("--trial-timeout")->as<std::string>());
-    }
+    passed_on("--trials");
+    passed_on("--trial-timeout");
     slo.merge_args = slo.task_args;
     if (!bo.baseline.empty()) with(&slo.merge_args, "--baseline", Absolute(bo.baseline));
     if (!bo.junit.empty()) with(&slo.merge_args, "--junit", Absolute(bo.junit));
@@ -170,10 +174,8 @@ int Slurm(legi::batch::SlurmOptions slo, std::vector<std::string> extras) {
   } else {
     slo.task_args.push_back(Absolute(so.scenario));
     for (const auto& v : so.vary) with(&slo.task_args, "--vary", v);
-    if (so.trials > 0) with(&slo.task_args, "--trials", std::to_string(so.trials));
-    if (sub.get_option("--trial-timeout")->count()) {
-      with(&slo.task_args, "--trial-timeout", sub.get_option("--trial-timeout")->as<std::string>());
-    }
+    passed_on("--trials");
+    passed_on("--trial-timeout");
     slo.merge_args = slo.task_args;
     so.out = slo.out;
     so.resume = true;

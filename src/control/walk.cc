@@ -56,13 +56,12 @@ WalkController::WalkController(const StanceController& stance, const WalkParams&
   stance_ = params.stride_m / params.speed_m_s;
   period_ = stance_ / DutyFactor(params.gait);
   ramp_ = params.ramp_cycles * period_;
-  cruise_ = params.distance_m / params.speed_m_s - ramp_;
-  if (cruise_ < 0) {  // too short to reach the cruise: two ramps that cover the distance
+  double cruise = params.distance_m / params.speed_m_s - ramp_;
+  if (cruise < 0) {  // too short to reach the cruise: two ramps that cover the distance
     ramp_ = params.distance_m / params.speed_m_s;
-    cruise_ = 0;
+    cruise = 0;
   }
-  stop_ = 2 * ramp_ + cruise_;
-  end_ = stop_ + period_ + swing_s();  // one more step of each leg, onto its stance tip
+  SetCruise(cruise);
 
   // every leg reaches both ends of its stance circle and the swing's apex
   const JointArray& q0 = stance.stance_q();
@@ -159,9 +158,13 @@ void WalkController::Replan(double t) {
   // ahead: the ramp down may move only while both the old and the new one start later
   const double horizon = t + period_;
   if (ramp_ + cruise_ <= horizon || ramp_ + cruise <= horizon) return;
-  cruise_ = cruise;
+  SetCruise(cruise);
+}
+
+void WalkController::SetCruise(double cruise_s) {
+  cruise_ = cruise_s;
   stop_ = 2 * ramp_ + cruise_;
-  end_ = stop_ + period_ + swing_s();
+  end_ = stop_ + period_ + swing_s();  // one more step of each leg, onto its stance tip
 }
 
 WalkOutput WalkController::Tick(double t, const BusReadings& bus) {
@@ -202,11 +205,10 @@ WalkOutput WalkController::Tick(double t, const BusReadings& bus) {
                           .TipPose(kinematics::LegSlice(bus.positions, leg))
                           .translation();
     }
-    PerLeg<bool> planned_swing;
-    TipsAt(t, &planned_swing);
-    if (have_measured_) Odometry(measured, planned_swing);
-    Replan(t);
+    // Replan moves only what lies beyond a period ahead: the tips at t are the same either side
     out.tips = TipsAt(t, &out.swing);
+    if (have_measured_) Odometry(measured, out.swing);
+    Replan(t);
     last_measured_ = measured;
     have_measured_ = true;
     last_swing_ = out.swing;

@@ -41,6 +41,20 @@ control::WalkParams WalkParamsOf(const scenario::Scenario& s) {
   // the walking legs are watched as the supporting legs of a manipulation are
   return p;
 }
+
+// a stride or a step the legs cannot make is bad input, found before the trial runs
+void CheckWalk(const scenario::Scenario& s, const control::StanceController& stance) {
+  try {
+    control::WalkController check(stance, WalkParamsOf(s));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(s.file, "walk", e.what());
+  }
+}
+
+// the robot's URDF, beside its MJCF
+std::string UrdfOf(const sim::ModelFiles& f) {
+  return (std::filesystem::path(f.mjcf).parent_path() / "weaver.urdf").string();
+}
 constexpr double kStepOverHeight = 0.05;  // metre: lower obstacles are stepped over
 
 // world pose -> body frame of a torso pose
@@ -88,17 +102,10 @@ void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
   sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos));
   sim::CheckPlacement(s, sim);
   if (s.walk.enabled) {
-    // a stride or a step the legs cannot make is bad input, found before the trial runs
-    const auto kin = kinematics::RobotKinematics::FromUrdf(
-        (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string());
+    const auto kin = kinematics::RobotKinematics::FromUrdf(UrdfOf(o.files));
     JointArray q;
     for (int k = 0; k < kJoints; ++k) q[k] = sim.stance()[k];
-    const control::StanceController stance(kin, q);
-    try {
-      control::WalkController check(stance, WalkParamsOf(s));
-    } catch (const std::invalid_argument& e) {
-      throw InputError(s.file, "walk", e.what());
-    }
+    CheckWalk(s, control::StanceController(kin, q));
   }
 }
 
@@ -586,8 +593,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
       servo_(scenario::LoadServoConfig(o.files.servos)),
       world_(TrialWorld(s, seeds_, o.files)),
       sim_(world_, servo_),
-      kin_(kinematics::RobotKinematics::FromUrdf(
-          (std::filesystem::path(o.files.mjcf).parent_path() / "weaver.urdf").string())),
+      kin_(kinematics::RobotKinematics::FromUrdf(UrdfOf(o.files))),
       stance_(kin_, AtStance(s, seeds_, sim_)),
       camera_(sim_, s.camera, seeds_.camera()),
       loop_(sim_, servo_.bus_period_s),
@@ -610,13 +616,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
   }
   loop_.Observe(&faults_);
   loop_.Observe(&tracking_);
-  if (s.walk.enabled) {
-    try {  // a walk the legs cannot make is bad input, before the trial runs
-      control::WalkController check(stance_, WalkParamsOf(s));
-    } catch (const std::invalid_argument& e) {
-      throw InputError(s.file, "walk", e.what());
-    }
-  }
+  if (s.walk.enabled) CheckWalk(s, stance_);
 }
 
 int TrialRun::ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const {
@@ -819,11 +819,11 @@ void TrialRun::Walk() {
   w.duration_s = sim_.time() - t0;
   loop_.Stand(o_.walk_settle_s);
   const sim::TorsoPose to = sim_.Torso();
-  const Eigen::Vector3d d = to.position - from.position;
-  const double c = std::cos(from.yaw_rad), sn = std::sin(from.yaw_rad);
-  w.distance_m = c * d.x() + sn * d.y();
-  w.lateral_drift_m = -sn * d.x() + c * d.y();
-  w.heading_drift_deg = std::remainder(to.yaw_rad - from.yaw_rad, 2 * M_PI) * 180 / M_PI;
+  const std::array<double, 3> moved =
+      ToBody({to.position.x(), to.position.y(), to.yaw_rad}, from);
+  w.distance_m = moved[0];
+  w.lateral_drift_m = moved[1];
+  w.heading_drift_deg = moved[2] * 180 / M_PI;
   w.stopped_reason = ctl.stopped_reason();
   double mass = 0;
   const mjModel* m = sim_.model();

@@ -43,6 +43,8 @@ class Walk : public ::testing::Test {
     return sim;
   }
 
+  void ExpectStraightOnEverySurface(const control::WalkParams& p);
+
   sim::ModelFiles files_;
   scenario::ServoConfig servo_;
   kinematics::RobotKinematics kin_;
@@ -241,34 +243,30 @@ void ExpectStraightWalk(const WalkResult& r) {
   EXPECT_LT(r.swing_max_error_m, 0.015);
 }
 
-TEST_F(Walk, OneMetreOfTripodOnEverySurface) {
+// 1 m of the gait on each surface, straight and within the servos' currents
+void Walk::ExpectStraightOnEverySurface(const control::WalkParams& p) {
   for (const char* surface : {"carpet", "concrete", "marble"}) {
     SCOPED_TRACE(surface);
     auto sim = MakeSim(surface);
-    control::WalkParams p;  // tripod, 0.08 m/s
     const WalkResult r = WalkOn(*sim, *stance_, p, servo_.bus_period_s);
-    std::printf("%s tripod: forward %.3f m, lateral %.3f m, heading %.2f deg, tilt %.2f deg, "
+    std::printf("%s %s: forward %.3f m, lateral %.3f m, heading %.2f deg, tilt %.2f deg, "
                 "peak reading %.0f, swing tips max %.1f mm rms %.1f mm\n",
-                surface, r.forward_m, r.lateral_m, r.heading_deg, r.max_tilt_deg, r.peak_reading,
-                r.swing_max_error_m * 1000, r.swing_rms_error_m * 1000);
+                surface, control::GaitName(p.gait), r.forward_m, r.lateral_m, r.heading_deg,
+                r.max_tilt_deg, r.peak_reading, r.swing_max_error_m * 1000,
+                r.swing_rms_error_m * 1000);
     ExpectStraightWalk(r);
   }
 }
 
+TEST_F(Walk, OneMetreOfTripodOnEverySurface) {
+  ExpectStraightOnEverySurface(control::WalkParams());  // tripod, 0.08 m/s
+}
+
 TEST_F(Walk, OneMetreOfWaveOnEverySurface) {
-  for (const char* surface : {"carpet", "concrete", "marble"}) {
-    SCOPED_TRACE(surface);
-    auto sim = MakeSim(surface);
-    control::WalkParams p;
-    p.gait = control::Gait::kWave;
-    p.speed_m_s = 0.03;
-    const WalkResult r = WalkOn(*sim, *stance_, p, servo_.bus_period_s);
-    std::printf("%s wave: forward %.3f m, lateral %.3f m, heading %.2f deg, tilt %.2f deg, "
-                "peak reading %.0f, swing tips max %.1f mm rms %.1f mm\n",
-                surface, r.forward_m, r.lateral_m, r.heading_deg, r.max_tilt_deg, r.peak_reading,
-                r.swing_max_error_m * 1000, r.swing_rms_error_m * 1000);
-    ExpectStraightWalk(r);
-  }
+  control::WalkParams p;
+  p.gait = control::Gait::kWave;
+  p.speed_m_s = 0.03;
+  ExpectStraightOnEverySurface(p);
 }
 
 // whole trials that walk (scenarios/walk/): the outcome needs the walk

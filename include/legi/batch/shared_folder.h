@@ -79,6 +79,9 @@ class TrialSlot {
  private:
   std::string ClaimPath(int generation) const;
   bool StillHeld() const;  // this process's claim is the newest and still names it
+  // claims made so far: they are made one after the other and only removed all together, so
+  // the newest is Generations() - 1
+  int Generations() const;
   bool Stale(const std::string& claim_path) const;
   std::string dir_, final_, staging_;
   int trial_;

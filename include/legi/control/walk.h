@@ -98,6 +98,8 @@ class WalkController {
   Eigen::Vector3d LegOffset(int leg, double t, bool* swing) const;
   void Odometry(const PerLeg<Eigen::Vector3d>& measured, const PerLeg<bool>& swing);
   void Replan(double t);
+  // the cruise's length, and with it when the speed is back to 0 and when the walk ends
+  void SetCruise(double cruise_s);
 
   const StanceController& stance_ctl_;
   WalkParams params_;
