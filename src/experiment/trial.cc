@@ -207,6 +207,7 @@ nlohmann::json TrialRecord::ToJson() const {
   j["torso_drift_m"] = torso_drift_m;
   j["perception_hz"] = perception_hz;
   j["perception_frames"] = perception_frames;
+  j["camera_frames"] = camera_frames;
   if (!perception_failure.empty()) j["perception_failure"] = perception_failure;
   j["gl_renderer"] = gl_renderer;
   j["sim_time_s"] = sim_time_s;
@@ -269,16 +270,18 @@ std::array<Eigen::Vector3d, 5> TrueKeyPoints(const scenario::Object& o,
 
 // --- observers of the loop ---------------------------------------------------------------
 
-// The camera and the perception pipeline, at the camera's rate while looking.
+// The camera at its rate while the robot looks, and the perception pipeline on the newest frame
+// when the trial acts on it: a frame that a newer one replaces before then is never identified
+// (the trial acts on the last frame of a look, so the result is the same).
 class Perception : public LoopObserver {
  public:
   Perception(sensor::DepthCamera& camera, const scenario::PerceptionParams& params)
       : camera_(camera), detector_(params) {}
 
   bool looking = false;
-  std::optional<perception::Detection> latest;  // the newest frame's detection
-  int frames = 0;                               // frames processed
-  double wall_s = 0;                            // wall time spent rendering and detecting
+  int captures = 0;                   // frames delivered by the camera while looking
+  int detections = 0;                 // frames the pipeline ran on
+  double camera_wall_s = 0, detect_wall_s = 0;
   double camera_cpu_ms = 0, perception_cpu_ms = 0;
 
   void BeforeStep(sim::Simulation& sim) override {
@@ -289,19 +292,50 @@ class Perception : public LoopObserver {
       CpuScope cpu(&camera_cpu_ms);  // render, read back, the sensor's noise and faults
       frame = camera_.MaybeCapture(sim);
     }
+    camera_wall_s += Since(t0);
     // a frame no newer than the last one used is stale (a repeat or a late delivery)
     if (frame && frame->stamp_s > last_stamp_) {
-      CpuScope cpu(&perception_cpu_ms);
       last_stamp_ = frame->stamp_s;
-      latest = detector_.Detect(*frame);
-      ++frames;
+      newest_ = std::move(frame);
+      ++captures;
     }
-    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  // the detection of the newest frame so far (nothing before the first frame of a look)
+  const std::optional<perception::Detection>& Latest() {
+    if (newest_) {
+      auto t0 = std::chrono::steady_clock::now();
+      CpuScope cpu(&perception_cpu_ms);
+      latest_ = detector_.Detect(*newest_);
+      newest_.reset();
+      ++detections;
+      detect_wall_s += Since(t0);
+    }
+    return latest_;
+  }
+
+  // a fresh look: what was seen before does not count
+  void Forget() {
+    newest_.reset();
+    latest_.reset();
+  }
+
+  // frame to identification per second of wall time, the camera's and the pipeline's shares
+  // together
+  double Hz() const {
+    if (!captures || !detections) return 0;
+    return 1 / (camera_wall_s / captures + detect_wall_s / detections);
   }
 
  private:
+  static double Since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
   sensor::DepthCamera& camera_;
   perception::ObstacleDetector detector_;
+  std::optional<DepthImage> newest_;           // not yet identified
+  std::optional<perception::Detection> latest_;
   double last_stamp_ = -1;
 };
 
@@ -539,6 +573,7 @@ class TrialRun {
 
  private:
   void Settle();
+  void StandLooking();
   void Look();
   // one manipulation on what perception reported; false when there is to be no other
   bool Attempt(int attempt);
@@ -641,10 +676,8 @@ bool TrialRun::PerceivedInPath(const perception::Detection& d) const {
   return InCorridor(box, {d.box.center_m.x(), d.box.center_m.y(), d.box.yaw_rad}, reachable_);
 }
 
-// settle from the stance keyframe, perceiving at the camera rate; the body frame "at start" is
-// the settled torso
+// settle from the stance keyframe; the body frame "at start" is the settled torso
 void TrialRun::Settle() {
-  perception_.looking = true;
   loop_.Stand(o_.settle_s);
   start_ = sim_.Torso();
   const Eigen::Vector3d half = sim_.TorsoHalfExtents();
@@ -656,11 +689,19 @@ void TrialRun::Settle() {
   nearest_ = ObstaclesIn(reachable_, &r_.object_start_m);
 }
 
-// more frames once settled: the last one is acted on
-void TrialRun::Look() {
+// a look: standing with the camera on; its last frame is the one acted on
+void TrialRun::StandLooking() {
+  perception_.Forget();
+  perception_.looking = true;
   loop_.Stand(o_.perceive_s);
-  r_.perception_hz = perception_.wall_s > 0 ? perception_.frames / perception_.wall_s : 0;
-  const auto& latest = perception_.latest;
+  perception_.looking = false;
+}
+
+// the first look, once settled
+void TrialRun::Look() {
+  StandLooking();
+  const auto& latest = perception_.Latest();
+  r_.perception_hz = perception_.Hz();
   r_.detected = latest && latest->detected;
   if (latest && !latest->detected) {
     r_.perception_failure = latest->failed_stage + ": " + latest->failure;
@@ -673,10 +714,9 @@ void TrialRun::Look() {
 
 bool TrialRun::Attempt(int attempt) {
   if (attempt > 0) {  // a fresh look while the obstacle is still in the path
-    perception_.latest.reset();
-    loop_.Stand(o_.perceive_s);
+    StandLooking();
   }
-  const auto& latest = perception_.latest;
+  const auto& latest = perception_.Latest();
   if (!latest || !latest->detected || !PerceivedInPath(*latest)) return false;
   const perception::Detection& det = *latest;
   legipulation::ObstacleView view;
@@ -708,10 +748,8 @@ bool TrialRun::Attempt(int attempt) {
 
   manipulated_ = true;
   ++r_.attempts;
-  perception_.looking = false;
   const double t0 = sim_.time();
   loop_.Manipulate(ctl, o_.max_motion_s);
-  perception_.looking = true;
   RecordAttemptEnd(ctl, legs, t0);
   if (attempt == 0) {
     std::vector<std::array<double, 3>> poses;
@@ -787,7 +825,6 @@ scenario::Outcome TrialRun::ScoreNow(bool final, std::vector<std::array<double, 
 
 // stand a while after the last manipulation, as the paper's robot does before it walks on
 void TrialRun::Observe() {
-  perception_.looking = false;
   loop_.Stand(o_.observe_s);
 }
 
@@ -847,7 +884,8 @@ void TrialRun::Finish() {
   r_.has_tip_error = tracking_.n > 0;
   r_.tip_rms_error_m = tracking_.n ? std::sqrt(tracking_.sum_sq / tracking_.n) : 0;
   r_.tip_max_error_m = tracking_.max_m;
-  r_.perception_frames = perception_.frames;
+  r_.perception_frames = perception_.detections;
+  r_.camera_frames = perception_.captures;
   for (int k = 0; k < kJoints; ++k) {
     r_.peak_abs_effort[JointName(k)] = sim_.servos().peak_abs_effort(k);
     r_.peak_abs_reading[JointName(k)] = sim_.servos().peak_abs_reading(k);

@@ -30,7 +30,8 @@ TEST(FaultTrial, DroppedFramesAreCountedAndTheBoxStillCleared) {
   TrialRecord r = RunScenario("scenarios/faults/dropped_frames.yaml");
   ExpectSafe(r);
   EXPECT_GT(r.frames_dropped, 10);
-  EXPECT_GT(r.perception_frames, 10);
+  EXPECT_GT(r.camera_frames, 10);
+  EXPECT_EQ(r.perception_frames, 2);  // the last frame of each look: the first and the one after the push
 }
 
 TEST(FaultTrial, StaleFramesAreIgnoredByTheirStamp) {

@@ -51,7 +51,8 @@ struct TrialRecord {
   double tip_rms_error_m = 0, tip_max_error_m = 0;  // desired minus actual tip, metre
   double ik_max_error_m = 0;  // worst IK miss (targets outside the workspace)
   double perception_hz = 0;   // identifications per second of wall time the pipeline sustains
-  int perception_frames = 0;
+  int perception_frames = 0;  // frames identified: the last of each look
+  int camera_frames = 0;      // frames the camera delivered while the robot looked
   std::string perception_failure;  // why the last frame found nothing, when it did not
   double overload_time_s = 0;
   std::string overload_joint;
