@@ -279,6 +279,7 @@ class Perception : public LoopObserver {
       : camera_(camera), detector_(params) {}
 
   bool looking = false;
+  double look_last_step_s = 0;        // the time of the look's last step
   int captures = 0;                   // frames delivered by the camera while looking
   int detections = 0;                 // frames the pipeline ran on
   double camera_wall_s = 0, detect_wall_s = 0;
@@ -286,6 +287,11 @@ class Perception : public LoopObserver {
 
   void BeforeStep(sim::Simulation& sim) override {
     if (!looking || !camera_.Due(sim.time())) return;
+    // a frame that a later one of this look replaces is not rendered, when none can be dropped
+    if (!camera_.frame_faults() && camera_.NextDueBy(sim.time(), look_last_step_s)) {
+      camera_.SkipDue(sim.time());
+      return;
+    }
     auto t0 = std::chrono::steady_clock::now();
     std::optional<DepthImage> frame;
     {
@@ -693,6 +699,8 @@ void TrialRun::Settle() {
 void TrialRun::StandLooking() {
   perception_.Forget();
   perception_.looking = true;
+  const auto steps = std::lround(o_.perceive_s / sim_.timestep());  // as ControlLoop::Stand
+  perception_.look_last_step_s = sim_.time() + static_cast<double>(steps - 1) * sim_.timestep();
   loop_.Stand(o_.perceive_s);
   perception_.looking = false;
 }

@@ -1,5 +1,6 @@
 #include "legi/sensor/depth_camera.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "legi/common/error.h"
@@ -59,7 +60,7 @@ void DepthCamera::Reset(uint64_t seed) {
   next_tick_ = 0;
   fault_rng_ = Rng(Rng::Mix(seed_, kFaultSalt));
   last_.reset();
-  dropped_ = stale_ = 0;
+  dropped_ = stale_ = skipped_ = 0;
 }
 
 void DepthCamera::SetFaults(const scenario::CameraFaults& faults) {
@@ -82,6 +83,19 @@ void DepthCamera::SetFaults(const scenario::CameraFaults& faults) {
 
 bool DepthCamera::Due(double t_s) const {
   return t_s * params_.rate_hz + kTickEps >= static_cast<double>(next_tick_);
+}
+
+bool DepthCamera::NextDueBy(double t_s, double until_s) const {
+  const double next = std::floor(t_s * params_.rate_hz + kTickEps) + 1;
+  return until_s * params_.rate_hz + kTickEps >= next;
+}
+
+bool DepthCamera::SkipDue(double t_s) {
+  if (frame_faults()) throw RunError("depth camera: a frame is skipped only without frame faults");
+  if (!Due(t_s)) return false;
+  next_tick_ = static_cast<int64_t>(std::floor(t_s * params_.rate_hz + kTickEps)) + 1;
+  ++skipped_;
+  return true;
 }
 
 std::optional<DepthImage> DepthCamera::MaybeCapture(sim::Simulation& sim) {
@@ -114,9 +128,11 @@ DepthImage DepthCamera::Capture(const mjModel* m, mjData* d) {
     renderer_.Render(m, d, &image.depth_m, params_.rgb ? &rgb_ : nullptr);
   }
 
-  // every frame its own stream: frame k's noise does not depend on earlier frames' content
+  // every frame its own stream, that of its tick: frame k's noise depends neither on earlier
+  // frames' content nor on which of them were captured
   CpuScope cpu(&noise_cpu_ms_);
-  Rng rng(Rng::Mix(seed_, static_cast<uint64_t>(frames_)));
+  const auto tick = static_cast<int64_t>(std::floor(d->time * params_.rate_hz + kTickEps));
+  Rng rng(Rng::Mix(seed_, static_cast<uint64_t>(std::max<int64_t>(tick, 0))));
   ApplyD435Noise(params_.noise, rng, &image);
   if (faults_.extra_noise_m > 0) {
     for (float& z : image.depth_m) {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "legi/common/error.h"
 #include "legi/scenario/robot_config.h"
 #include "legi/scenario/scenario.h"
 #include "sensor_test_util.h"
@@ -125,6 +126,55 @@ TEST(Camera, FramesOnlyWhenDueAtTheRate) {
   cam.Reset(1);
   EXPECT_TRUE(cam.Due(0));
   EXPECT_EQ(cam.frames(), 0);
+}
+
+// a frame passed over moves the clock as a capture does, and the frame after it is the same, bit
+// for bit, noise included, as when every frame before it was rendered
+TEST(Camera, AFrameIsTheSameWhetherOrNotTheOnesBeforeItWereRendered) {
+  RobotWorld rw("scenarios/paper/object2_carpet.yaml");
+  auto& sim = *rw.sim;
+  scenario::CameraParams c;
+  c.width_px = 212;
+  c.height_px = 120;
+  c.noise.enabled = true;
+  DepthCamera every(sim, c, 7), last_only(sim, c, 7);
+  std::optional<DepthImage> a, b;
+  const double until = 0.2;  // frames at 0, 1/30, ..., 6/30
+  for (int i = 0; i * sim.timestep() <= until + 1e-9; ++i) {
+    sim.mutable_data()->time = i * sim.timestep();
+    const double t = sim.time();
+    if (every.Due(t)) a = every.MaybeCapture(sim);
+    if (last_only.Due(t)) {
+      if (last_only.NextDueBy(t, until)) {
+        EXPECT_TRUE(last_only.SkipDue(t));
+        EXPECT_FALSE(last_only.Due(t));
+      } else {
+        b = last_only.MaybeCapture(sim);
+      }
+    }
+  }
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(every.frames(), 7);
+  EXPECT_EQ(last_only.frames(), 1);
+  EXPECT_EQ(last_only.frames_skipped(), 6);
+  EXPECT_NEAR(b->stamp_s, 0.2, 1e-9);  // the window's last frame is the one rendered
+  ASSERT_EQ(a->depth_m.size(), b->depth_m.size());
+  EXPECT_TRUE(a->depth_m == b->depth_m);
+  // and the noise is there: a different tick draws differently
+  DepthCamera other(sim, c, 7);
+  sim.mutable_data()->time = 5 / 30.0 + 1e-4;
+  const DepthImage c5 = *other.MaybeCapture(sim);
+  EXPECT_FALSE(c5.depth_m == b->depth_m);
+}
+
+TEST(Camera, SkippingIsRefusedWithFrameFaults) {
+  RobotWorld rw("scenarios/paper/object2_carpet.yaml");
+  DepthCamera cam(*rw.sim, scenario::CameraParams{}, 1);
+  scenario::CameraFaults f;
+  f.drop_fraction = 0.1;
+  cam.SetFaults(f);
+  EXPECT_TRUE(cam.frame_faults());
+  EXPECT_THROW(cam.SkipDue(0), RunError);
 }
 
 TEST(Camera, RgbWhenAsked) {

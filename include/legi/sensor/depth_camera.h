@@ -41,7 +41,18 @@ class DepthCamera {
   // faults: nothing for a dropped frame, the previous frame again (its stamp) for a stale one.
   std::optional<DepthImage> MaybeCapture(sim::Simulation& sim);
 
-  // a frame now, whatever the clock (d: as for DepthRenderer::Render)
+  // the frame due now, if one is, passed over: the clock moves on as for a capture, nothing is
+  // rendered. For a frame that a later one of the same look surely replaces; only without frame
+  // faults (a drop or a repeat draws for every due frame, in order). Returns whether one was due.
+  bool SkipDue(double t_s);
+  // whether, after the frame due at t_s, another one falls due by until_s
+  bool NextDueBy(double t_s, double until_s) const;
+  // whether frames may be dropped or repeated (then every due frame is captured)
+  bool frame_faults() const { return faults_.drop_fraction > 0 || faults_.stale_fraction > 0; }
+
+  // a frame now, whatever the clock (d: as for DepthRenderer::Render); its noise is the stream of
+  // its tick on the frame grid (k / rate_hz at or before d->time), so that a frame's noise does not
+  // depend on which earlier frames were captured
   DepthImage Capture(const mjModel* m, mjData* d);
 
   // colour of the last capture when params.rgb: RGB8, top row first, width x height
@@ -49,8 +60,9 @@ class DepthCamera {
   const Intrinsics& intrinsics() const { return renderer_.intrinsics(); }
   const GlInfo& gl_info() const { return renderer_.gl_info(); }
   const scenario::CameraParams& params() const { return params_; }
-  // frames captured since construction or Reset
+  // frames captured since construction or Reset (not those passed over)
   int64_t frames() const { return frames_; }
+  int64_t frames_skipped() const { return skipped_; }
   int64_t frames_dropped() const { return dropped_; }
   // CPU time of the frames captured so far, millisecond: rendering with the depth buffer's read
   // back, and the sensor's noise model with the extra noise of a fault
@@ -71,7 +83,7 @@ class DepthCamera {
   bool has_pose_error_ = false;
   Rng fault_rng_;
   std::optional<DepthImage> last_;  // the last delivered frame (for a stale one)
-  int64_t dropped_ = 0, stale_ = 0;
+  int64_t dropped_ = 0, stale_ = 0, skipped_ = 0;
   double render_cpu_ms_ = 0, noise_cpu_ms_ = 0;
 };
 
