@@ -31,6 +31,9 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
   // the workspace, where the position step cannot take it back.
   constexpr double kPositionSlack = 2e-4;
   constexpr int kBacktracks = 6;
+  // radian: a step smaller than this ends the iteration (the next ones would be smaller still);
+  // a servo's resolution is 1.5e-3 rad. Most of a stance's calls settle after one step.
+  constexpr double kSettledStepRad = 1e-10;
   Eigen::Vector3d dir = target_direction ? target_direction->normalized() : Eigen::Vector3d::Zero();
   // keep a margin from the limits: a leg stretched onto its tibia limit (straight) is singular
   // along itself, and damped least squares could not bend it back; elsewhere a small one. A
@@ -48,7 +51,8 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
   };
   auto tip_error = [&](const LegVector& x) { return (target - chain.TipPose(x).translation()).norm(); };
   IkResult r;
-  for (int it = 0; it <= iterations; ++it) {
+  int last = iterations;
+  for (int it = 0; it <= last; ++it) {
     // errors at q
     LegFrames f = chain.Frames(q);
     Eigen::Vector3d ep = target - f.tip.translation();
@@ -57,7 +61,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
     r.position_error_m = ep.norm();
     r.direction_error_rad = target_direction ? std::atan2(axis.cross(dir).norm(), axis.dot(dir)) : 0;
     r.iterations = it;
-    if (it == iterations) break;
+    if (it == last) break;
 
     // a joint held at its (margin) limit that the step would push further is taken out of
     // every task and the step solved again: clamping alone makes the solution chatter at the
@@ -131,6 +135,7 @@ IkResult TrackIk(const LegChain& chain, const Eigen::Vector3d& target,
         }
       }
     }
+    if ((next - q).cwiseAbs().maxCoeff() < kSettledStepRad) last = it + 1;  // errors at next, then done
     q = next;
   }
   r.converged = r.position_error_m < 1e-4 && (!target_direction || r.direction_error_rad < 1e-3);
