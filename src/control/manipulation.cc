@@ -127,12 +127,21 @@ void ManipulationController::StartReturn(double t, const JointArray& positions,
   clock_ = 0;
 }
 
-ControlOutput ManipulationController::Tick(double t, const JointArray& positions,
-                                           const JointArray& efforts) {
+void ControlOutput::Clear() {
+  goals = {};
+  goal_velocity = {};
+  phase = Phase::kShift;
+  desired_tips.clear();
+  ik_error_m = 0;
+  segment.clear();
+}
+
+const ControlOutput& ManipulationController::Tick(double t, const JointArray& positions,
+                                                  const JointArray& efforts) {
   return Tick(t, BusReadings::Healthy(positions, efforts));
 }
 
-ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
+const ControlOutput& ManipulationController::Tick(double t, const BusReadings& bus) {
   // the bus: cycles without a status packet, per servo
   for (int k = 0; k < kJoints; ++k) silent_cycles_[k] = bus.fresh[k] ? 0 : silent_cycles_[k] + 1;
   if (last_t_ < 0) known_errors_ = bus.hardware_error;
@@ -144,7 +153,8 @@ ControlOutput ManipulationController::Tick(double t, const BusReadings& bus) {
   AdvancePhase(t, bus.positions);
 
   // advance the legs' clock by dt, or less when a goal would move too fast
-  ControlOutput out;
+  ControlOutput& out = out_;
+  out.Clear();
   const double now = t - phase_start_;
   double err = 0;
   double step = dt * feed;

@@ -63,7 +63,7 @@ void ControlLoop::Run(Controller& ctl, double max_s, const char* what, Notify no
       const control::BusReadings bus = ReadBus(sim_);
       const double cpu1 = ThreadCpuMs();
       const double t = sim_.time() - t0;
-      const auto out = ctl.Tick(t, bus);
+      const auto& out = ctl.Tick(t, bus);  // the controller's own, until its next Tick
       physics_cpu_ms_ += cpu1 - cpu0;
       control_cpu_ms_ += ThreadCpuMs() - cpu1;
       notify(t, bus, out);

@@ -398,15 +398,19 @@ namespace {
 // alone, those of the first of these tarsus directions that has any: in the leg's plane through
 // the target nearest the seed's, the seed's direction (the nearest in that plane), then along
 // the line from the coxat joint to the target and turned from it by 45 and 90 degrees either
-// way; in the upright plane through the target, along that line and 45 degrees from it
-std::vector<LegVector> ClosedFormCandidates(const LegChain& chain, const Eigen::Vector3d& target,
-                                            const Eigen::Vector3d* dir, const LegFrames& seed) {
-  std::vector<LegVector> candidates;
-  std::array<LegVector, 8> solutions;
+// way; in the upright plane through the target, along that line and 45 degrees from it. Those
+// of one direction only (the first that has any), so at most 8, held without allocation.
+struct Candidates {
+  std::array<LegVector, 8> q;
+  int n = 0;
+};
+
+Candidates ClosedFormCandidates(const LegChain& chain, const Eigen::Vector3d& target,
+                                const Eigen::Vector3d* dir, const LegFrames& seed) {
+  Candidates candidates;
   auto add = [&](const Eigen::Vector3d& direction, const Eigen::Vector3d* normal) {
-    int n = internal::AnalyticIkSolutions(chain, target, direction, &solutions, normal);
-    candidates.insert(candidates.end(), solutions.begin(), solutions.begin() + n);
-    return n > 0;
+    candidates.n = internal::AnalyticIkSolutions(chain, target, direction, &candidates.q, normal);
+    return candidates.n > 0;
   };
   if (dir) {
     add(*dir, nullptr);
@@ -471,14 +475,18 @@ IkResult SolveIk(const LegChain& chain, const Eigen::Vector3d& target_position,
     }
     // the closed-form solutions, the nearest the seed first, each polished by a few damped
     // least squares iterations
-    std::vector<LegVector> candidates = ClosedFormCandidates(chain, target_position, d, s0.frames);
-    std::stable_sort(candidates.begin(), candidates.end(),
-                     [&](const LegVector& a, const LegVector& b) {
-                       return (a - q0).squaredNorm() < (b - q0).squaredNorm();
-                     });
+    Candidates candidates = ClosedFormCandidates(chain, target_position, d, s0.frames);
+    // insertion sort: stable, and no buffer as std::stable_sort takes
+    auto distance = [&](const LegVector& a) { return (a - q0).squaredNorm(); };
+    for (int i = 1; i < candidates.n; ++i) {
+      for (int j = i; j > 0 && distance(candidates.q[j]) < distance(candidates.q[j - 1]); --j) {
+        std::swap(candidates.q[j], candidates.q[j - 1]);
+      }
+    }
     IkOptions polish = options;
     polish.max_iterations = std::min(options.max_iterations, 10);
-    for (const LegVector& c : candidates) {
+    for (int i = 0; i < candidates.n; ++i) {
+      const LegVector& c = candidates.q[i];
       IkResult a = internal::SolveIkFrom(chain, target_position, d, c, polish);
       iterations += a.iterations;
       if (a.converged) {

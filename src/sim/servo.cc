@@ -44,6 +44,8 @@ void ServoBank::Reset(const std::vector<double>& positions, uint64_t seed) {
   std::fill(fresh_.begin(), fresh_.end(), true);
   for (int i = 0; i < count(); ++i) goal_[i] = position_[i] = positions.at(i);
   pipeline_.assign(config_.reading_latency_cycles, std::vector<double>(count(), 0.0));
+  pipeline_head_ = 0;
+  ready_.assign(count(), 0.0);
   rng_ = Rng(seed);
   fault_rng_ = Rng(Rng::Mix(seed, kFaultSalt));
   dropouts_ = 0;
@@ -90,12 +92,15 @@ void ServoBank::Update(const double* q, const double* qd, double* torque_out, do
 
 void ServoBank::BusCycle(const double* pos) {
   // the cycle's peaks enter the latency pipeline; what leaves it is what the controller reads
-  std::vector<double> ready = cycle_peak_;
-  if (!pipeline_.empty()) {
-    pipeline_.push_back(cycle_peak_);
-    ready = pipeline_.front();
-    pipeline_.erase(pipeline_.begin());
+  // (a ring of latency cycles: the oldest leaves, this cycle's takes its place; no allocation)
+  if (pipeline_.empty()) {
+    ready_ = cycle_peak_;
+  } else {
+    std::swap(ready_, pipeline_[pipeline_head_]);
+    pipeline_[pipeline_head_] = cycle_peak_;
+    pipeline_head_ = (pipeline_head_ + 1) % pipeline_.size();
   }
+  const std::vector<double>& ready = ready_;
   const double q = config_.effort_quantum;
   for (int i = 0; i < count(); ++i) {
     // noise in register counts, then quantised to whole counts, clamped to the register's range

@@ -2,6 +2,7 @@
 
 #include <Eigen/QR>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -70,12 +71,21 @@ Eigen::Vector3d Bezier::Derivative(double t, int k) const {
   const int n = order();
   if (k <= 0) return Evaluate(t);
   if (k > n) return Eigen::Vector3d::Zero();
-  // k-th forward differences of the control points, scaled by n! / (n - k)!
-  std::vector<Eigen::Vector3d> d = points_;
+  // k-th forward differences of the control points, scaled by n! / (n - k)!; in place of a copy
+  // of the points, on the stack for the curves a trajectory uses (no allocation per sample)
+  constexpr int kOnStack = 8;
+  std::array<Eigen::Vector3d, kOnStack> stack;
+  std::vector<Eigen::Vector3d> heap;
+  Eigen::Vector3d* d = stack.data();
+  if (n + 1 > kOnStack) {
+    heap = points_;
+    d = heap.data();
+  } else {
+    std::copy(points_.begin(), points_.end(), stack.begin());
+  }
   double scale = 1;
-  for (int level = 0; level < k; ++level) {
-    for (int i = 0; i + 1 < static_cast<int>(d.size()); ++i) d[i] = d[i + 1] - d[i];
-    d.pop_back();
+  for (int level = 0, size = n + 1; level < k; ++level, --size) {
+    for (int i = 0; i + 1 < size; ++i) d[i] = d[i + 1] - d[i];
     scale *= n - level;
   }
   Eigen::Vector3d b = Eigen::Vector3d::Zero();

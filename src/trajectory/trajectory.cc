@@ -88,7 +88,8 @@ Trajectory Trajectory::Build(const Eigen::Vector3d& start_position,
 
     // the grid: curve parameters and arc length at each node
     Profile prof;
-    const Bezier hodo = p.curve.Hodograph();
+    prof.hodograph = p.curve.Hodograph();
+    const Bezier& hodo = prof.hodograph;
     prof.u.resize(kGridIntervals + 1);
     prof.s.assign(kGridIntervals + 1, 0.0);
     for (int i = 0; i <= kGridIntervals; ++i) prof.u[i] = double(i) / kGridIntervals;
@@ -223,7 +224,7 @@ TipSample Trajectory::Sample(double t) const {
     const double ds = prof.s[i + 1] - prof.s[i];
     const double lo = prof.u[i], hi = prof.u[i + 1];
     u = ds > 0 ? lo + (hi - lo) * (progress - prof.s[i]) / ds : lo;
-    const Bezier hodo = p.curve.Hodograph();
+    const Bezier& hodo = prof.hodograph;
     for (int iter = 0; iter < 4; ++iter) {
       const double speed = hodo.Evaluate(u).norm();
       if (speed < 1e-12) break;

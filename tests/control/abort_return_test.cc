@@ -14,6 +14,7 @@
 #include "legi/legipulation/sequence.h"
 #include "legi/scenario/behaviour_spec.h"
 #include "legi/sim/world.h"
+#include "alloc_counter.h"
 #include "paper_box.h"
 #include "test_util.h"
 
@@ -93,6 +94,41 @@ TEST_F(AbortReturn, AnAbortAnywhereInThePushBringsTheLegBackToItsStanceConfigura
   std::printf("%d aborts; the leg ended at most %.2g rad from its stance configuration\n", aborts,
               worst);
   EXPECT_GE(aborts, 50) << "the abort times must fall within the motions";
+}
+
+// the 100 Hz cycle allocates nothing while a phase runs (a phase's start may: its plan). Counted
+// on a second manipulation: the first one's calls build the solvers' static tables.
+TEST_F(AbortReturn, TheControlCycleAllocatesNothingWithinAPhase) {
+  StanceController stance(kin_, stance_q_, StanceParams());
+  auto view = test::PaperBoxView(ground_z_, 0.36, -0.03);
+  const int leg = legipulation::ChooseLegs(scenario::LegChoice::kAuto, push_aside_, view)[0];
+  ManipulationParams mp;
+  mp.servo.stall_torque_nm = 0;
+  int counted = 0;
+  int64_t allocations = 0;
+  for (int run = 0; run < 2; ++run) {
+    ManipulationController ctl(stance, push_aside_, {leg}, view, mp);
+    JointArray q = stance_q_, efforts{};
+    for (int i = 0; i < 6000 && !ctl.done(); ++i) {
+      const Phase before = ctl.phase();
+      const int64_t a0 = test::Allocations();
+      const ControlOutput& out = ctl.Tick(0.01 * i, q, efforts);
+      const int64_t used = test::Allocations() - a0;
+      if (run == 1 && i > 0 && ctl.phase() == before) {
+        allocations += used;
+        ++counted;
+        EXPECT_EQ(used, 0) << "cycle " << i << ", phase " << static_cast<int>(before);
+      }
+      q = out.goals;
+    }
+    EXPECT_TRUE(ctl.done());
+  }
+  EXPECT_GT(counted, 300);  // the whole motion, not a few cycles
+  EXPECT_EQ(allocations, 0);
+  const int64_t a0 = test::Allocations();
+  std::vector<int> probe(3);  // the counter counts
+  EXPECT_EQ(test::Allocations() - a0, 1);
+  EXPECT_EQ(probe.size(), 3u);
 }
 
 }  // namespace

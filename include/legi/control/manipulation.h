@@ -108,6 +108,9 @@ struct ControlOutput {
   std::vector<std::pair<int, Eigen::Vector3d>> desired_tips;
   double ik_error_m = 0;        // worst IK position error this cycle (outside the workspace)
   std::string segment;          // the first manipulating leg's trajectory segment, "" if none
+
+  // back to a default output, keeping what the containers hold room for
+  void Clear();
 };
 
 class ManipulationController {
@@ -120,9 +123,11 @@ class ManipulationController {
 
   // one control cycle at time t (second, from the start of the manipulation) with the servos'
   // latest readings: positions (radian) and efforts
-  ControlOutput Tick(double t, const JointArray& positions, const JointArray& efforts);
+  // (the output is the controller's own, valid until the next Tick: the 100 Hz loop allocates
+  // nothing)
+  const ControlOutput& Tick(double t, const JointArray& positions, const JointArray& efforts);
   // the same with the bus's status: lost packets and hardware errors
-  ControlOutput Tick(double t, const BusReadings& bus);
+  const ControlOutput& Tick(double t, const BusReadings& bus);
 
   bool done() const { return phase_ == Phase::kDone; }
   Phase phase() const { return phase_; }
@@ -175,6 +180,7 @@ class ManipulationController {
   std::array<bool, kJoints> known_errors_{};  // hardware errors already there at the first cycle
 
   JointArray last_goals_{};
+  ControlOutput out_;  // the last Tick's
   double last_t_ = -1;
   double clock_ = 0;  // second: the trajectories' own time within the current phase
   JointArray ff_velocity_{};  // radian per second: low-passed goal velocity (feedforward)

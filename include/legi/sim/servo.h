@@ -68,6 +68,8 @@ class ServoBank {
   std::vector<double> effort_;        // this physics step
   std::vector<double> cycle_peak_;    // signed effort with the largest magnitude this cycle
   std::vector<std::vector<double>> pipeline_;  // cycle peaks waiting out the reading latency
+  size_t pipeline_head_ = 0;                   // the oldest of them
+  std::vector<double> ready_;                  // the peaks the readings come from this cycle
   std::vector<double> reading_;
   std::vector<double> peak_abs_;
   std::vector<double> peak_abs_reading_;

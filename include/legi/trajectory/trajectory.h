@@ -80,6 +80,7 @@ class Trajectory {
     double angle_rad = 0;
     Eigen::Vector3d axis = Eigen::Vector3d::Zero();
     std::vector<double> u, s, v, t;
+    Bezier hodograph;  // the curve's derivative, for the arc length at a sample
   };
 
   MotionLimits limits_;

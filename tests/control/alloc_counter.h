@@ -1,0 +1,12 @@
+// Counts the calling program's heap allocations (operator new in every form, replaced in
+// alloc_counter.cc for the test program that links it).
+#pragma once
+
+#include <cstdint>
+
+namespace legi::test {
+
+// allocations through operator new since the program started
+int64_t Allocations();
+
+}  // namespace legi::test
