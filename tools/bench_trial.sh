@@ -4,7 +4,11 @@
 #     standing robot, servos in the loop, no camera), as a real-time factor at the 1 ms step;
 #   - the real-time factor of N whole trials of a scenario (`legipulate run`, one at a time;
 #     sim_time_s / wall_time_s of each record, the median);
-#   - their ratio (1: a trial costs only its physics; the rest of a trial is the gap);
+#   - their ratio (1: a trial costs only its physics; the rest of a trial is the gap), and the
+#     same ratio against the trial's own physics: its steps' CPU time (result.json
+#     cpu_ms.physics) as a real-time factor, the physics-only rate of exactly that world and
+#     motion (a push makes contacts the standing robot does not have, so the standing rate is
+#     the higher of the two);
 #   - where the trials' CPU went, by stage (result.json cpu_ms, medians), and the largest
 #     resident memory of a trial process.
 # Usage: tools/bench_trial.sh [BUILD_DIR [SCENARIO [N]]]
@@ -30,7 +34,7 @@ exe, scenario, trials, work = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.ar
 sim = json.load(open(os.path.join(work, "sim.json")))["benchmarks"][0]
 physics_rtf = sim["steps_per_s"] * 0.001  # 1 ms steps
 
-rtf, rss_kb, cpu = [], [], {}
+rtf, own, rss_kb, cpu = [], [], [], {}
 for k in range(trials):
     out = os.path.join(work, str(k))
     p = subprocess.Popen([exe, "run", scenario, "--trial", str(k), "--out", out],
@@ -41,6 +45,7 @@ for k in range(trials):
         sys.exit("bench_trial.sh: trial %d exited %d: %s" % (k, code, p.stderr.read().decode()))
     r = json.load(open(os.path.join(out, "result.json")))
     rtf.append(r["sim_time_s"] / r["wall_time_s"])
+    own.append(r["sim_time_s"] / (r["cpu_ms"]["physics"] * 1e-3))
     rss_kb.append(usage.ru_maxrss)
     for stage, ms in r["cpu_ms"].items():
         cpu.setdefault(stage, []).append(ms)
@@ -52,8 +57,11 @@ print("physics alone       %6.1fx real time (%.0f steps/s, sim_bench)" %
       (physics_rtf, sim["steps_per_s"]))
 print("whole trial         %6.1fx real time (median; %s)" %
       (trial_rtf, ", ".join("%.1f" % x for x in rtf)))
-print("ratio               %6.2f  (trial / physics alone; target >= 0.8)" %
-      (trial_rtf / physics_rtf))
+own_rtf = statistics.median(own)
+print("ratio               %6.2f  (trial / physics alone)" % (trial_rtf / physics_rtf))
+print("the trial's physics %6.1fx real time (median of sim_time_s / cpu_ms.physics)" % own_rtf)
+print("ratio               %6.2f  (trial / its own physics, median of the trials; target >= 0.8)" %
+      statistics.median([a / b for a, b in zip(rtf, own)]))
 print("CPU by stage (median ms of a trial, share of its total):")
 for stage in ("setup", "physics", "control", "camera_render", "camera_noise", "camera_other",
               "perception", "recording", "other"):

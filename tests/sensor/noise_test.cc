@@ -103,11 +103,17 @@ TEST(Noise, SameSeedSameFrameOtherSeedOther) {
 TEST(Noise, SuccessiveFramesHaveFreshNoise) {
   test::World w(test::DownWorld(1.0));
   DepthCamera cam(w.model.get(), w.camera, 0, Only("axial"), 3);
+  w.data->time = 0;
   DepthImage a = cam.Capture(w.model.get(), w.data.get());
+  w.data->time = 1.0 / 30;  // the next frame's tick (the camera's rate)
   DepthImage b = cam.Capture(w.model.get(), w.data.get());
   EXPECT_NE(a.depth_m, b.depth_m);
+  // a frame's noise is that of its tick: the same tick again draws the same
+  DepthImage b2 = cam.Capture(w.model.get(), w.data.get());
+  EXPECT_EQ(b.depth_m, b2.depth_m);
   // and a reset replays them
   cam.Reset(3);
+  w.data->time = 0;
   DepthImage c = cam.Capture(w.model.get(), w.data.get());
   double diff = 0;
   for (size_t i = 0; i < a.depth_m.size(); ++i) diff += std::abs(a.depth_m[i] - c.depth_m[i]);
