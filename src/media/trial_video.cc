@@ -61,6 +61,25 @@ int FontScale(int height_px) {
   return mjFONTSCALE_100;
 }
 
+// the video's scene: a buffer of at least the frame's size, its samples and shadow map. Throws
+// legi::RunError for a frame size the encoder cannot take or no frame rate.
+sensor::OffscreenSpec SceneSpec(const VideoOptions& options) {
+  const int w = options.width_px, h = options.height_px;
+  if (w <= 0 || h <= 0 || w % 2 || h % 2) {
+    throw RunError("video: width and height must be positive and even, got " +
+                   std::to_string(w) + " x " + std::to_string(h));
+  }
+  if (!(options.fps > 0)) throw RunError("video: fps must be positive");
+  sensor::OffscreenSpec spec;
+  spec.width_px = w;
+  spec.height_px = h;
+  spec.multisamples = std::max(0, options.multisamples);
+  spec.shadow_map_px = std::max(0, options.shadow_map_px);
+  spec.font_scale = FontScale(h);
+  spec.max_geoms = kMaxGeoms;
+  return spec;
+}
+
 }  // namespace
 
 TrialVideo::TrialVideo(const sim::Simulation& sim, const std::string& mp4_path, int width_px,
@@ -69,47 +88,7 @@ TrialVideo::TrialVideo(const sim::Simulation& sim, const std::string& mp4_path, 
 
 TrialVideo::TrialVideo(const sim::Simulation& sim, const std::string& mp4_path,
                        const VideoOptions& options)
-    : gl_(options.width_px, options.height_px), options_(options) {
-  const int w = options.width_px, h = options.height_px;
-  if (w <= 0 || h <= 0 || w % 2 || h % 2) {
-    throw RunError("video: width and height must be positive and even, got " +
-                   std::to_string(w) + " x " + std::to_string(h));
-  }
-  if (!(options.fps > 0)) throw RunError("video: fps must be positive");
-  const mjModel* m = sim.model();
-
-  // the render context from a copy of the model with the video's buffer, samples and shadows
-  std::unique_ptr<mjModel, sim::ModelDeleter> for_context(mj_copyModel(nullptr, m));
-  if (!for_context) throw RunError("video: cannot copy the model");
-  for_context->vis.global.offwidth = std::max(w, m->vis.global.offwidth);
-  for_context->vis.global.offheight = std::max(h, m->vis.global.offheight);
-  for_context->vis.quality.offsamples = std::max(0, options.multisamples);
-  for_context->vis.quality.shadowsize = std::max(0, options.shadow_map_px);
-
-  mjv_defaultScene(&scene_);
-  mjr_defaultContext(&context_);
-  mjv_defaultOption(&option_);
-  mjv_defaultCamera(&camera_);
-  mjv_defaultPerturb(&perturb_);
-  mjv_makeScene(m, &scene_, kMaxGeoms);
-  mjr_makeContext(for_context.get(), &context_, FontScale(h));
-  mjr_setBuffer(mjFB_OFFSCREEN, &context_);
-  auto free_gl = [&] {
-    mjr_freeContext(&context_);
-    mjv_freeScene(&scene_);
-  };
-  if (context_.currentBuffer != mjFB_OFFSCREEN) {
-    free_gl();
-    throw RunError("video: MuJoCo has no offscreen framebuffer in this GL context");
-  }
-  try {
-    sensor::CheckGlErrors("creating the video's render context");
-  } catch (const RunError&) {
-    free_gl();
-    throw;
-  }
-  for (int g = 0; g < mjNGROUP; ++g) option_.sitegroup[g] = 0;  // tip sites and markers: off
-
+    : scene_(sim.model(), SceneSpec(options), "video"), options_(options) {
   // a free camera from the side-front, looking between the torso and the first object
   const sim::WorldSpec& world = sim.world();
   const Eigen::Vector2d robot(world.robot_x_m, world.robot_y_m);
@@ -120,33 +99,22 @@ TrialVideo::TrialVideo(const sim::Simulation& sim, const std::string& mp4_path,
           ? Eigen::Vector2d(robot + 0.3 * ahead)
           : Eigen::Vector2d(robot + 0.4 * (Eigen::Vector2d(world.objects[0].x_m,
                                                            world.objects[0].y_m) - robot));
-  camera_.type = mjCAMERA_FREE;
-  camera_.lookat[0] = look.x();
-  camera_.lookat[1] = look.y();
-  camera_.lookat[2] = 0.1;
-  camera_.distance = options.distance_m;
-  camera_.elevation = options.elevation_deg;
+  mjvCamera& camera = scene_.camera();
+  camera.type = mjCAMERA_FREE;
+  camera.lookat[0] = look.x();
+  camera.lookat[1] = look.y();
+  camera.lookat[2] = 0.1;
+  camera.distance = options.distance_m;
+  camera.elevation = options.elevation_deg;
   // mujoco's azimuth is where the camera looks: opposite to where it stands from the look-at
-  camera_.azimuth = world.robot_yaw_rad * 180.0 / M_PI + options.view_azimuth_deg + 180.0;
+  camera.azimuth = world.robot_yaw_rad * 180.0 / M_PI + options.view_azimuth_deg + 180.0;
 
-  rgb_.assign(static_cast<size_t>(w) * h * 3, 0);
-  try {
-    writer_ = std::make_unique<FfmpegWriter>(mp4_path, w, h, options.fps, options.encoder);
-  } catch (...) {
-    free_gl();
-    throw;
-  }
+  writer_ = std::make_unique<FfmpegWriter>(mp4_path, options.width_px, options.height_px,
+                                           options.fps, options.encoder);
 }
 
 TrialVideo::~TrialVideo() {
   writer_.reset();  // finishes the video when Finish was not called; never throws
-  try {
-    gl_.MakeCurrent();
-  } catch (const RunError&) {
-    // nothing better to do in a destructor; freeing below may then leak GL objects
-  }
-  mjr_freeContext(&context_);
-  mjv_freeScene(&scene_);
 }
 
 bool TrialVideo::MaybeFrame(sim::Simulation& sim, const Overlay& overlay) {
@@ -169,7 +137,7 @@ bool TrialVideo::MaybeFrame(sim::Simulation& sim, const Overlay& overlay) {
   Render(sim.model(), sim.mutable_data(), sim.robot().root_body, overlay);
   const double t_write = NowMs();
   for (int64_t i = 0; i < copies; ++i) {
-    if (!writer_->Write(rgb_.data())) break;
+    if (!writer_->Write(scene_.rgb())) break;
     ++stats_.frames_written;
   }
   stats_.write_ms += NowMs() - t_write;
@@ -178,31 +146,31 @@ bool TrialVideo::MaybeFrame(sim::Simulation& sim, const Overlay& overlay) {
 
 void TrialVideo::Render(const mjModel* m, mjData* d, int torso_body, const Overlay& overlay) {
   const double t_start = NowMs(), cpu_start = CpuMs();
-  gl_.MakeCurrent();
-  mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   // the camera follows the torso across the floor (a walk), at the height and angle it has
+  mjvCamera& camera = scene_.camera();
   const double* torso = d->xpos + 3 * torso_body;
   if (!follow_started_) {
     follow_started_ = true;
-    for (int i = 0; i < 2; ++i) look_from_torso_[i] = camera_.lookat[i] - torso[i];
+    for (int i = 0; i < 2; ++i) look_from_torso_[i] = camera.lookat[i] - torso[i];
   }
-  for (int i = 0; i < 2; ++i) camera_.lookat[i] = torso[i] + look_from_torso_[i];
-  mjv_updateScene(m, d, &option_, &perturb_, &camera_, mjCAT_ALL, &scene_);
+  for (int i = 0; i < 2; ++i) camera.lookat[i] = torso[i] + look_from_torso_[i];
+  scene_.Update(m, d, mjCAT_ALL);
   // the model's lights cast no shadows (the depth camera needs none): these do
-  for (int i = 0; i < scene_.nlight; ++i) {
-    scene_.lights[i].castshadow = options_.shadow_map_px > 0 && !scene_.lights[i].headlight;
+  mjvScene& scn = scene_.scene();
+  for (int i = 0; i < scn.nlight; ++i) {
+    scn.lights[i].castshadow = options_.shadow_map_px > 0 && !scn.lights[i].headlight;
   }
-  scene_.flags[mjRND_SHADOW] = options_.shadow_map_px > 0;
+  scn.flags[mjRND_SHADOW] = options_.shadow_map_px > 0;
   AddOverlay(d, torso_body, overlay);
 
-  const mjrRect viewport = {0, 0, options_.width_px, options_.height_px};
-  mjr_render(viewport, &scene_, &context_);
+  // the render, the time and caption over it, the frame read back (sent to ffmpeg as it is)
+  scene_.Draw();
   char text[256];
   std::snprintf(text, sizeof(text), "t = %.2f s%s%s", d->time, overlay.caption.empty() ? "" : "   ",
                 overlay.caption.c_str());
-  mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, text, nullptr, &context_);
-  mjr_readPixels(rgb_.data(), nullptr, viewport, &context_);
-  sensor::CheckGlErrors("rendering a video frame");
+  mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, scene_.viewport(), text, nullptr, &scene_.context());
+  static const std::string kRendering = "rendering a video frame";
+  scene_.Read(true, false, kRendering);
   ++stats_.frames_rendered;
   stats_.render_ms += NowMs() - t_start;
   stats_.render_cpu_ms += CpuMs() - cpu_start;
@@ -212,13 +180,13 @@ void TrialVideo::AddOverlay(const mjData* d, int torso_body, const Overlay& over
   const Eigen::Isometry3d world_from_body =
       overlay.world_from_body ? *overlay.world_from_body
                               : Pose(d->xpos + 3 * torso_body, d->xmat + 9 * torso_body);
-  const Eigen::Vector3d eye(scene_.camera[0].pos[0], scene_.camera[0].pos[1],
-                            scene_.camera[0].pos[2]);
+  mjvScene& scn = scene_.scene();
+  const Eigen::Vector3d eye(scn.camera[0].pos[0], scn.camera[0].pos[1], scn.camera[0].pos[2]);
 
   auto next = [&](int type, const mjtNum* size, const mjtNum* pos, const mjtNum* mat,
                   const float* rgba) -> mjvGeom* {
-    if (scene_.ngeom >= scene_.maxgeom) return nullptr;  // full: draw what fits
-    mjvGeom* g = scene_.geoms + scene_.ngeom++;
+    if (scn.ngeom >= scn.maxgeom) return nullptr;  // full: draw what fits
+    mjvGeom* g = scn.geoms + scn.ngeom++;
     mjv_initGeom(g, type, size, pos, mat, rgba);
     g->category = mjCAT_DECOR;
     g->transparent = rgba[3] < 1.0f;
@@ -303,10 +271,12 @@ void TrialVideo::Finish() {
 
 std::vector<uint8_t> TrialVideo::LastFrameRgb() const {
   const size_t row = static_cast<size_t>(options_.width_px) * 3;
-  std::vector<uint8_t> out(rgb_.size());
+  std::vector<uint8_t> out(row * options_.height_px, 0);
+  const uint8_t* rgb = scene_.rgb();
+  if (!rgb) return out;  // nothing rendered yet: black
   for (int r = 0; r < options_.height_px; ++r) {
     std::memcpy(out.data() + static_cast<size_t>(options_.height_px - 1 - r) * row,
-                rgb_.data() + static_cast<size_t>(r) * row, row);
+                rgb + static_cast<size_t>(r) * row, row);
   }
   return out;
 }

@@ -25,6 +25,7 @@
 
 #include "legi/media/ffmpeg_writer.h"
 #include "legi/sensor/gl_context.h"
+#include "legi/sensor/offscreen_scene.h"
 #include "legi/sim/world.h"
 
 namespace legi::media {
@@ -79,7 +80,7 @@ class TrialVideo {
              int height_px = 720, double fps = 30);
   TrialVideo(const sim::Simulation& sim, const std::string& mp4_path, const VideoOptions& options);
   // closes the video like Finish() when that was not called (keeping what ffmpeg wrote when it
-  // succeeded), never throws; frees MuJoCo's GL resources with this context current
+  // succeeded), never throws; then frees the scene (OffscreenScene)
   ~TrialVideo();
   TrialVideo(const TrialVideo&) = delete;
   TrialVideo& operator=(const TrialVideo&) = delete;
@@ -101,22 +102,16 @@ class TrialVideo {
   std::vector<uint8_t> LastFrameRgb() const;
   const VideoStats& stats() const { return stats_; }
   const VideoOptions& options() const { return options_; }
-  const sensor::GlInfo& gl_info() const { return gl_.info(); }
-  const mjvCamera& camera() const { return camera_; }
+  const sensor::GlInfo& gl_info() const { return scene_.gl_info(); }
+  const mjvCamera& camera() const { return scene_.camera(); }
 
  private:
   void AddOverlay(const mjData* d, int torso_body, const Overlay& overlay);
 
-  sensor::OsMesaContext gl_;  // first member: destroyed last
+  sensor::OffscreenScene scene_;  // holds the last frame, rows bottom first
   VideoOptions options_;
-  mjvScene scene_;
-  mjrContext context_;
-  mjvOption option_;
-  mjvCamera camera_;
   bool follow_started_ = false;
   double look_from_torso_[2] = {0, 0};  // the look-at point from the torso, horizontally
-  mjvPerturb perturb_;
-  std::vector<uint8_t> rgb_;  // last frame, rows bottom first
   std::unique_ptr<FfmpegWriter> writer_;
   bool started_ = false;
   double t0_s_ = 0, last_t_s_ = 0;

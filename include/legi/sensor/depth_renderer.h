@@ -1,18 +1,18 @@
 // Offscreen rendering of one MuJoCo camera to metric depth (and optionally RGB) with OSMesa.
 //
-// The renderer owns its GL context, MuJoCo's mjvScene and mjrContext; they are freed in the
-// order MuJoCo needs (mjr_freeContext, mjv_freeScene, then the GL context), on the thread that
-// made them. No display is needed.
+// The renderer owns its offscreen scene (GL context, MuJoCo's mjvScene and mjrContext: see
+// offscreen_scene.h); create, use and destroy it on one thread. No display is needed.
 #pragma once
 
 #include <mujoco/mujoco.h>
 
 #include <cstdint>
-#include <memory>
+#include <string>
 #include <vector>
 
 #include "legi/common/depth_image.h"
 #include "legi/sensor/gl_context.h"
+#include "legi/sensor/offscreen_scene.h"
 
 namespace legi::sensor {
 
@@ -29,13 +29,13 @@ class DepthRenderer {
   // context, GL errors).
   DepthRenderer(const mjModel* m, int camera_id, int width_px, int height_px,
                 RenderOptions options = {});
-  ~DepthRenderer();
   DepthRenderer(const DepthRenderer&) = delete;
   DepthRenderer& operator=(const DepthRenderer&) = delete;
 
   // renders d's state: depth_m planar z in metre, top row first, 0 where no geometry was hit;
-  // rgb (when given) RGB8, top row first. d is not changed except MuJoCo's warning counters
-  // (mjv_updateScene). Throws legi::RunError on a GL error.
+  // rgb (when given) RGB8, top row first; both resized to the image (no allocation when they
+  // already are). d is not changed except MuJoCo's warning counters (mjv_updateScene). Throws
+  // legi::RunError on a GL error.
   void Render(const mjModel* m, mjData* d, std::vector<float>* depth_m,
               std::vector<uint8_t>* rgb = nullptr);
 
@@ -44,26 +44,19 @@ class DepthRenderer {
   // cx = W / 2 - 0.5, cy = H / 2 - 0.5 for MuJoCo's symmetric frustum
   const Intrinsics& intrinsics() const { return intrinsics_; }
 
-  const GlInfo& gl_info() const { return gl_.info(); }
+  const GlInfo& gl_info() const { return scene_.gl_info(); }
   int camera_id() const { return camera_id_; }
   // clip planes of the last render, metre (znear * extent, zfar * extent)
   double near_m() const { return near_m_; }
   double far_m() const { return far_m_; }
 
  private:
-  OsMesaContext gl_;  // first member: destroyed last
-  mjvScene scene_;
-  mjrContext context_;
-  mjvOption option_;
-  mjvCamera camera_;
-  mjvPerturb perturb_;
+  OffscreenScene scene_;
   int camera_id_ = -1;
-  int width_px_ = 0, height_px_ = 0;
   RenderOptions options_;
   Intrinsics intrinsics_;
   double near_m_ = 0, far_m_ = 0;
-  std::vector<float> raw_depth_;    // bottom row first, [0, 1]
-  std::vector<uint8_t> raw_rgb_;    // bottom row first
+  std::string rendering_;  // "rendering camera N", for GL errors
 };
 
 // Planar depth in metre from a depth buffer value d in [0, 1] (standard, not reversed, z);
