@@ -7,12 +7,21 @@
 #include "legi/sim/world.h"
 
 namespace legi::sensor {
+namespace {
+
+// spec, when its image is not empty (checked before the GL context is made)
+const OffscreenSpec& NotEmpty(const OffscreenSpec& spec, const std::string& what) {
+  if (spec.width_px <= 0 || spec.height_px <= 0) throw RunError(what + ": empty image size");
+  return spec;
+}
+
+}  // namespace
 
 OffscreenScene::OffscreenScene(const mjModel* m, const OffscreenSpec& spec,
                                const std::string& what)
-    : gl_(spec.width_px, spec.height_px), width_px_(spec.width_px), height_px_(spec.height_px) {
+    : gl_(NotEmpty(spec, what).width_px, spec.height_px), width_px_(spec.width_px),
+      height_px_(spec.height_px) {
   const int w = spec.width_px, h = spec.height_px;
-  if (w <= 0 || h <= 0) throw RunError(what + ": empty image size");
 
   // the context's offscreen buffer, samples and shadow map come from the model's <visual>: a
   // copy of the model where the spec wants others

@@ -1,5 +1,6 @@
 legi_add_test(sensor_camera_params_test SOURCES camera_params_test.cc LIBS legi_scenario)
 legi_add_test(sensor_render_test SOURCES render_test.cc LIBS legi_sensor)
+legi_add_test(sensor_offscreen_scene_test SOURCES offscreen_scene_test.cc LIBS legi_sensor)
 legi_add_test(sensor_noise_test SOURCES noise_test.cc LIBS legi_sensor)
 legi_add_test(sensor_camera_test SOURCES camera_test.cc LIBS legi_sensor)
 legi_add_test(sensor_camera_faults_test SOURCES camera_faults_test.cc LIBS legi_sensor)

@@ -182,6 +182,22 @@ TEST(Render, CreateAndDestroyManyTimes) {
   EXPECT_NEAR(depth[depth.size() / 2], 1.0, 1e-3);
 }
 
+TEST(Render, RenderingAgainReusesTheCallersImages) {
+  test::World w(test::DownWorld(1.0));
+  DepthRenderer r(w.model.get(), w.camera, kW, kH);
+  std::vector<float> depth;
+  std::vector<uint8_t> rgb;
+  r.Render(w.model.get(), w.data.get(), &depth, &rgb);
+  ASSERT_EQ(rgb.size(), static_cast<size_t>(kW * kH * 3));
+  const float* depth_data = depth.data();
+  const uint8_t* rgb_data = rgb.data();
+  for (int i = 0; i < 3; ++i) {
+    r.Render(w.model.get(), w.data.get(), &depth, i % 2 ? &rgb : nullptr);
+    EXPECT_EQ(depth.data(), depth_data);
+    EXPECT_EQ(rgb.data(), rgb_data);
+  }
+}
+
 TEST(Render, GlInfoIsRecorded) {
   test::World w(test::DownWorld(1.0));
   DepthRenderer r(w.model.get(), w.camera, kW, kH);
