@@ -16,10 +16,12 @@
 # so that several candidates B can be compared with one A. It prints, per scenario: the outcomes
 # of A and B, the trials whose outcome differs, the mean over trials of the manipulating leg's
 # peak effort (the largest peak_abs_effort of its five joints)
-# and its relative change, the largest such change of one trial, the stance legs' largest peak
-# (feet creeping shows there), and the physics' CPU time (cpu_ms.physics, B over A).
-# A setting is kept when every scenario has the same outcome counts and no scenario's mean peak
-# moves by 3 % or more: then it exits 0, else 1 (2: bad arguments). Over 20 trials of 24
+# and its relative change, the largest such change of one trial, the same mean for the supporting
+# legs (the largest peak_abs_effort of the other legs' joints: feet creeping under load shows
+# there), the torso's mean drift (torso_drift_m), and the physics' CPU time (cpu_ms.physics).
+# A setting is kept when every scenario has the same outcome counts and no scenario's mean peak,
+# of the manipulating leg or of the supporting legs, moves by 3 % or more: then it exits 0, else
+# 1 (2: bad arguments). Over 20 trials of 24
 # scenarios, about 15 minutes a setting with 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -27,7 +29,7 @@ trials=20
 jobs=2
 out=""
 binary=$root/build/legipulate
-usage() { sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [[ $# -gt 0 ]]; do
   case $1 in
     --trials) trials=$2; shift 2 ;;
@@ -126,16 +128,22 @@ def peak(record, legs):
 
 by = [{(r["scenario"], r["trial"]): r for r in run["trials"]} for run in runs]
 names = [s["name"] for s in runs[0]["scenarios"]]
-same_outcomes, worst_mean, worst_trial = True, 0.0, 0.0
+same_outcomes, worst_mean, worst_trial, worst_stance = True, 0.0, 0.0, 0.0
 phys = [[], []]
+
+
+def change(a, b):
+    return abs(b - a) / a if a else 0.0
+
+
 print("A: %s\nB: %s\n" % (name_a, name_b))
-print("%-26s %-30s %-30s %5s %8s %8s %8s %8s %6s" % (
-    "scenario", "outcomes A", "outcomes B", "diff", "peak A", "peak B", "mean d%", "max d%",
-    "stanceB"))
+print("%-20s %-28s %-28s %4s %6s %6s %6s %6s %6s %6s %6s %5s %5s" % (
+    "scenario", "outcomes A", "outcomes B", "diff", "peak A", "peak B", "mean%", "max%",
+    "supp A", "supp B", "supp%", "drA", "drB"))
 for name in names:
     keys = sorted(k for k in by[0] if k[0] == name)
     count = [{}, {}]
-    differ, rel, pa, pb, stance = 0, [], [], [], []
+    differ, rel, pa, pb, sa, sb, da, db = 0, [], [], [], [], [], [], []
     for k in keys:
         ra, rb = by[0][k], by[1].get(k)
         if rb is None:
@@ -149,26 +157,34 @@ for name in names:
             a, b = peak(ra, legs), peak(rb, legs)
             pa.append(a)
             pb.append(b)
-            rel.append(abs(b - a) / a if a else 0.0)
-        stance.append(peak(rb, [l for l in LEGS if l not in legs]))
+            rel.append(change(a, b))
+        sa.append(peak(ra, [l for l in LEGS if l not in legs_of(ra)]))
+        sb.append(peak(rb, [l for l in LEGS if l not in legs_of(rb)]))
+        da.append(1e3 * ra["torso_drift_m"])
+        db.append(1e3 * rb["torso_drift_m"])
     fmt = lambda c: " ".join("%s:%d" % kv for kv in sorted(c.items()))
     same = count[0] == count[1]
     same_outcomes &= same
-    mean_a = statistics.mean(pa) if pa else 0.0
-    mean_b = statistics.mean(pb) if pb else 0.0
-    mean_d = abs(mean_b - mean_a) / mean_a if mean_a else 0.0
+    mean = lambda v: statistics.mean(v) if v else 0.0
+    mean_d = change(mean(pa), mean(pb))
+    stance_d = change(mean(sa), mean(sb))
     worst_mean = max(worst_mean, mean_d)
+    worst_stance = max(worst_stance, stance_d)
     worst_trial = max([worst_trial] + rel)
-    print("%-26s %-30s %-30s %5d %8.0f %8.0f %8.2f %8.2f %6.0f%s" % (
-        name, fmt(count[0]), fmt(count[1]), differ, mean_a, mean_b, 100 * mean_d,
-        100 * max(rel, default=0.0), max(stance), "" if same else "  <- outcomes differ"))
+    print("%-20s %-28s %-28s %4d %6.0f %6.0f %6.2f %6.2f %6.0f %6.0f %6.2f %5.1f %5.1f%s" % (
+        name, fmt(count[0]), fmt(count[1]), differ, mean(pa), mean(pb), 100 * mean_d,
+        100 * max(rel, default=0.0), mean(sa), mean(sb), 100 * stance_d, mean(da), mean(db),
+        "" if same else "  <- outcomes differ"))
 speed = statistics.median(phys[0]) / statistics.median(phys[1])
-print("\nphysics CPU of a trial, median: A %.0f ms, B %.0f ms (B %.2fx as fast)" % (
+print("\n(peaks: means over the trials, mA; mean% and supp%: their change; max%: the largest change "
+      "of one trial's manipulating-leg peak; drA, drB: mean torso drift, mm)")
+print("physics CPU of a trial, median: A %.0f ms, B %.0f ms (B %.2fx as fast)" % (
     statistics.median(phys[0]), statistics.median(phys[1]), speed))
 print("same outcome counts in every scenario: %s" % ("yes" if same_outcomes else "no"))
-print("largest change of a scenario's mean manipulating-leg peak: %.2f %% (limit 3 %%); "
-      "of one trial: %.2f %%" % (100 * worst_mean, 100 * worst_trial))
-kept = same_outcomes and worst_mean < 0.03
+print("largest change of a scenario's mean peak: manipulating leg %.2f %%, supporting legs "
+      "%.2f %% (limit 3 %%); of one trial's manipulating-leg peak: %.2f %%" % (
+          100 * worst_mean, 100 * worst_stance, 100 * worst_trial))
+kept = same_outcomes and worst_mean < 0.03 and worst_stance < 0.03
 print("verdict: %s" % ("B keeps the results" if kept else "B moves the results"))
 sys.exit(0 if kept else 1)
 PY
