@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "legi/perception/obstacle_detector.h"
+#include "legi/perception/reference_pcl.h"
 #include "stages.h"
 
 namespace legi::perception {
@@ -59,29 +60,34 @@ Pcl::Ptr ToPcl(const DepthImage& depth, const PerceptionParams& params) {
   return cloud;
 }
 
+// organized: flying pixels (the depth-edge filter on z) become holes
+void DropFlyingPixels(const PerceptionParams& params, Pcl* cloud) {
+  if (!params.edge_filter || cloud->height <= 1 ||
+      static_cast<size_t>(cloud->width) * cloud->height != cloud->size()) {
+    return;
+  }
+  std::vector<float> z(cloud->size());
+  for (size_t i = 0; i < z.size(); ++i) {
+    const pcl::PointXYZ& p = (*cloud)[i];
+    z[i] = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) ? p.z : 0.0f;
+  }
+  std::vector<uint8_t> flying =
+      DepthEdgeMask(z, cloud->width, cloud->height, params.edge_jump_per_m, params.edge_reach_px);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < z.size(); ++i) {
+    if (flying[i]) (*cloud)[i].x = (*cloud)[i].y = (*cloud)[i].z = nan;
+  }
+  cloud->is_dense = false;
+}
+
 Pcl::Ptr ToPcl(const Cloud& c, const PerceptionParams& params) {
   Pcl::Ptr cloud(new Pcl);
   cloud->width = c.height > 1 ? c.width : static_cast<uint32_t>(c.points.size());
   cloud->height = c.height > 1 ? c.height : 1;
   cloud->points.reserve(c.points.size());
-
-  // organized: flying pixels (the depth-edge filter on z) become holes
-  std::vector<uint8_t> flying(c.points.size(), 0);
-  if (params.edge_filter && c.organized()) {
-    std::vector<float> z(c.points.size());
-    for (size_t i = 0; i < z.size(); ++i) z[i] = Valid(c.points[i]) ? c.points[i].z() : 0.0f;
-    flying = DepthEdgeMask(z, c.width, c.height, params.edge_jump_per_m, params.edge_reach_px);
-  }
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (size_t i = 0; i < c.points.size(); ++i) {
-    const Eigen::Vector3f& p = c.points[i];
-    if (flying[i]) {
-      cloud->points.emplace_back(nan, nan, nan);
-    } else {
-      cloud->points.emplace_back(p.x(), p.y(), p.z());
-    }
-  }
+  for (const Eigen::Vector3f& p : c.points) cloud->points.emplace_back(p.x(), p.y(), p.z());
   cloud->is_dense = false;
+  DropFlyingPixels(params, cloud.get());
   return cloud;
 }
 
@@ -196,31 +202,9 @@ int NearestCluster(const Pcl& above, const std::vector<pcl::PointIndices>& clust
   return chosen;
 }
 
-// fills d through log (which writes into d)
-void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
-               const PerceptionParams& p, Detection& d, StageLog& log) {
-  d.pipeline = "reference";
-  const Workspace& w = p.workspace;
-
-  // input: body frame, NaN removed
-  Pcl::Ptr body(new Pcl);
-  pcl::transformPointCloud(*optical, *body, body_from_optical.cast<float>().matrix());
-  Pcl::Ptr valid(new pcl::PointCloud<pcl::PointXYZ>);
-  pcl::Indices kept;
-  pcl::removeNaNFromPointCloud(*body, *valid, kept);
-  if (!log.End("input", valid->size(), "no valid point")) return;
-
-  // voxel grid over the whole cloud
-  Pcl::Ptr voxels(new Pcl);
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setInputCloud(valid);
-  float leaf = static_cast<float>(p.voxel_leaf_m);
-  grid.setLeafSize(leaf, leaf, leaf);
-  grid.filter(*voxels);
-  if (!log.End("voxel_grid", voxels->size(), "no voxel")) return;
-
-  // passthrough x, y, z
-  Pcl::Ptr cropped = voxels;
+// the workspace's box with PassThrough x, y, z
+Pcl::Ptr Crop(const Pcl::Ptr& cloud, const Workspace& w) {
+  Pcl::Ptr cropped = cloud;
   const char* axes[3] = {"x", "y", "z"};
   double lo[3] = {w.x_min_m, w.y_min_m, w.z_min_m}, hi[3] = {w.x_max_m, w.y_max_m, w.z_max_m};
   for (int a = 0; a < 3; ++a) {
@@ -232,7 +216,47 @@ void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
     pass.filter(*out);
     cropped = out;
   }
-  if (!log.End("passthrough", cropped->size(), "no point inside the workspace")) return;
+  return cropped;
+}
+
+// VoxelGrid's centroids, `leaf` on each side
+Pcl::Ptr Voxelize(const Pcl::Ptr& cloud, float leaf) {
+  Pcl::Ptr voxels(new Pcl);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(cloud);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*voxels);
+  return voxels;
+}
+
+// fills d through log (which writes into d)
+void Reference(const Pcl& optical, const Eigen::Isometry3d& body_from_optical,
+               const PerceptionParams& p, ReferenceCrop crop, Detection& d, StageLog& log) {
+  d.pipeline = "reference";
+  const Workspace& w = p.workspace;
+
+  // input: body frame, NaN removed
+  Pcl::Ptr body(new Pcl);
+  pcl::transformPointCloud(optical, *body, body_from_optical.cast<float>().matrix());
+  Pcl::Ptr valid(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::Indices kept;
+  pcl::removeNaNFromPointCloud(*body, *valid, kept);
+  if (!log.End("input", valid->size(), "no valid point")) return;
+
+  // voxel grid over the whole cloud, then passthrough x, y, z; or the other way round
+  const float leaf = static_cast<float>(p.voxel_leaf_m);
+  Pcl::Ptr cropped;
+  if (crop == ReferenceCrop::kAfterVoxelGrid) {
+    Pcl::Ptr voxels = Voxelize(valid, leaf);
+    if (!log.End("voxel_grid", voxels->size(), "no voxel")) return;
+    cropped = Crop(voxels, w);
+    if (!log.End("passthrough", cropped->size(), "no point inside the workspace")) return;
+  } else {
+    Pcl::Ptr inside = Crop(valid, w);
+    if (!log.End("passthrough", inside->size(), "no point inside the workspace")) return;
+    cropped = Voxelize(inside, leaf);
+    if (!log.End("voxel_grid", cropped->size(), "no voxel")) return;
+  }
 
   // RANSAC ground plane perpendicular to body z, inliers removed
   Pcl::Ptr above = RemoveGround(cropped, p, d, log);
@@ -277,7 +301,8 @@ void Reference(Pcl::Ptr optical, const Eigen::Isometry3d& body_from_optical,
 Detection ReferenceDetectObstacle(const DepthImage& depth, const PerceptionParams& params) {
   Detection d;
   StageLog log(&d);
-  Reference(ToPcl(depth, params), depth.body_from_optical, params, d, log);
+  Reference(*ToPcl(depth, params), depth.body_from_optical, params,
+            ReferenceCrop::kAfterVoxelGrid, d, log);
   return d;
 }
 
@@ -285,7 +310,18 @@ Detection ReferenceDetectObstacle(const Cloud& optical, const Eigen::Isometry3d&
                                   const PerceptionParams& params) {
   Detection d;
   StageLog log(&d);
-  Reference(ToPcl(optical, params), body_from_optical, params, d, log);
+  Reference(*ToPcl(optical, params), body_from_optical, params, ReferenceCrop::kAfterVoxelGrid,
+            d, log);
+  return d;
+}
+
+Detection ReferenceDetectObstacle(pcl::PointCloud<pcl::PointXYZ> optical,
+                                  const Eigen::Isometry3d& body_from_optical,
+                                  const PerceptionParams& params, ReferenceCrop crop) {
+  Detection d;
+  StageLog log(&d);
+  DropFlyingPixels(params, &optical);
+  Reference(optical, body_from_optical, params, crop, d, log);
   return d;
 }
 
