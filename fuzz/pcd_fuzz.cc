@@ -1,6 +1,6 @@
 // libFuzzer target: the .pcd reading path (legi::perception::LoadPcd, as `legipulate perceive
-// --cloud` reads a cloud) on arbitrary bytes, written to a temporary file first because PCL
-// reads files (and maps binary ones). See tests/fuzz/README.md.
+// --cloud` reads a cloud) on arbitrary bytes, written to a temporary file first because LoadPcd
+// reads (maps) files. See tests/fuzz/README.md.
 #include <unistd.h>
 
 #include <cstddef>

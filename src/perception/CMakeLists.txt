@@ -1,7 +1,8 @@
 find_package(PCL 1.13 REQUIRED
-             COMPONENTS common io filters segmentation search kdtree octree sample_consensus features)
+             COMPONENTS common filters segmentation search kdtree octree sample_consensus features)
 
-# obstacle identification; PCL stays inside pcd_io.cc and reference_pipeline.cc
+# obstacle identification; PCL stays inside reference_pipeline.cc (.pcd files are read and written
+# without it: pcd_io.cc)
 add_library(legi_perception STATIC
   cloud.cc
   obstacle_detector.cc

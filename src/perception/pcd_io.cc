@@ -1,18 +1,23 @@
-// .pcd reading and writing through PCL's io module.
-#include <pcl/common/io.h>
-#include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
+// .pcd reading and writing (PCL's "PCD file format", v0.6 and v0.7), without PCL: PCL's io
+// module alone costs a program most of its start (its shared libraries pull in VTK, Boost and
+// OpenNI), and its reader trusts the header.
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
+#include <memory>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "legi/common/error.h"
@@ -21,22 +26,10 @@
 namespace legi::perception {
 namespace {
 
-// PCL prints its own errors; the caller reports ours, in one line
-class QuietPcl {
- public:
-  QuietPcl() : level_(pcl::console::getVerbosityLevel()) {
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  }
-  ~QuietPcl() { pcl::console::setVerbosityLevel(level_); }
-
- private:
-  pcl::console::VERBOSITY_LEVEL level_;
-};
-
-// The header of a .pcd file (PCL's "PCD file format"), read and checked before PCL reads the
-// file: PCL 1.13's reader trusts its header. On malformed ones (found by fuzz/pcd_fuzz.cc) it
-// wrote outside its buffers, read past the data, or allocated the memory a header claims before
-// reading any data. What passes here is consistent, and its data fits in the file.
+// The header of a .pcd file (PCL's "PCD file format"), checked before any data is read. PCL
+// 1.13's reader trusts its header: on malformed ones (found by fuzz/pcd_fuzz.cc) it wrote outside
+// its buffers, read past the data, or allocated the memory a header claims before reading any
+// data. What passes here is consistent, and its data fits in the file.
 struct PcdHeader {
   std::vector<std::string> fields;
   std::vector<uint64_t> sizes;   // byte, per value
@@ -44,6 +37,7 @@ struct PcdHeader {
   std::vector<uint64_t> counts;  // values per field
   uint64_t width = 0, height = 0, points = 0;
   std::string data;              // ascii | binary | binary_compressed
+  size_t data_at = 0;            // byte of the file where the data starts
 };
 
 constexpr uint64_t kMaxCount = 1u << 20;         // values in one field (PCL's are below 1000)
@@ -159,7 +153,7 @@ void ReadHeaderValues(const std::string& path, const std::string& where, const s
 
 // the header's lines up to DATA, from head (the file's first bytes); returns where the data
 // starts
-size_t ReadHeaderLines(const std::string& path, const std::string& head, PcdHeader* h,
+size_t ReadHeaderLines(const std::string& path, std::string_view head, PcdHeader* h,
                        Given* given) {
   std::set<std::string> seen;
   size_t at = 0;  // where the next line starts
@@ -171,7 +165,7 @@ size_t ReadHeaderLines(const std::string& path, const std::string& head, PcdHead
     }
     size_t end = head.find('\n', at);
     if (end == std::string::npos) end = head.size();
-    std::string line = head.substr(at, end - at);
+    std::string line(head.substr(at, end - at));
     at = std::min(end + 1, head.size());
     ++line_no;
     const std::string line_key = "line " + std::to_string(line_no);
@@ -205,10 +199,10 @@ size_t ReadHeaderLines(const std::string& path, const std::string& head, PcdHead
 }
 
 // PCL reads on after DATA while lines look like header lines: the data must not
-void CheckNoHeaderAfterData(const std::string& path, const std::string& head, size_t at) {
+void CheckNoHeaderAfterData(const std::string& path, std::string_view head, size_t at) {
   for (size_t next = at; next < head.size();) {
     size_t end = std::min(head.find('\n', next), head.size());
-    std::string line = head.substr(next, end - next);
+    std::string line(head.substr(next, end - next));
     next = end + 1;
     if (line.empty()) continue;
     std::vector<std::string> tokens = Words(line);
@@ -250,7 +244,7 @@ void CheckLayout(const std::string& path, const Given& given, PcdHeader* h) {
 }
 
 // the data fits in the file: `rest` bytes after the header, which ends at head[at]
-void CheckDataFits(const std::string& path, const PcdHeader& h, const std::string& head,
+void CheckDataFits(const std::string& path, const PcdHeader& h, std::string_view head,
                    size_t at, uint64_t rest) {
   uint64_t point_bytes = 0;
   for (size_t i = 0; i < h.fields.size(); ++i) point_bytes += h.sizes[i] * h.counts[i];
@@ -293,141 +287,332 @@ void CheckDataFits(const std::string& path, const PcdHeader& h, const std::strin
   }
 }
 
-PcdHeader ReadPcdHeader(const std::string& path) {
-  // the file's size and its first bytes, where the header must be
-  std::error_code ec;
-  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
-  std::ifstream in(path, std::ios::binary);
-  if (ec || !in) Fail(path, "", "cannot be opened");
-  std::string head(static_cast<size_t>(std::min<uint64_t>(file_bytes, kMaxHeaderBytes + 8)), '\0');
-  if (!in.read(head.data(), static_cast<std::streamsize>(head.size()))) {
-    Fail(path, "", "cannot be read");
+// a file's bytes, mapped read-only
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      if (fd >= 0) ::close(fd);
+      Fail(path, "", "cannot be opened");
+    }
+    size_ = static_cast<size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd);
+        Fail(path, "", "cannot be read");
+      }
+      data_ = static_cast<const char*>(p);
+    }
+    ::close(fd);
   }
+  ~MappedFile() {
+    if (data_) ::munmap(const_cast<char*>(data_), size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+
+  std::string_view bytes() const { return {data_ ? data_ : "", size_}; }
+
+ private:
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+};
+
+PcdHeader ReadPcdHeader(const std::string& path, std::string_view file) {
+  // the header must be in the file's first MiB (and 8 bytes: a compressed block's sizes)
+  std::string_view head = file.substr(0, kMaxHeaderBytes + 8);
   PcdHeader h;
   Given given;
-  const size_t at = ReadHeaderLines(path, head, &h, &given);
-  CheckNoHeaderAfterData(path, head, at);
+  h.data_at = ReadHeaderLines(path, head, &h, &given);
+  CheckNoHeaderAfterData(path, head, h.data_at);
   CheckLayout(path, given, &h);
-  CheckDataFits(path, h, head, at, file_bytes - at);
+  CheckDataFits(path, h, head, h.data_at, file.size() - h.data_at);
   return h;
 }
 
-// x, y and z of every point of the blob PCL's reader filled, organization and holes kept. Each
-// must be one float (float64 is narrowed) inside the point, and the data as long as the header
-// says: PCL's own conversion trusts the header's offsets (it read past the data on malformed
-// SIZE lines) and leaves a field of another type at 0 with only a warning.
-Cloud CloudFromBlob(const pcl::PCLPointCloud2& blob, const std::string& path) {
-  // the fields' places in a point
-  const size_t step = blob.point_step;
-  size_t offset[3];
-  bool f64[3];
-  const char* names[3] = {"x", "y", "z"};
-  for (int k = 0; k < 3; ++k) {
-    int i = pcl::getFieldIndex(blob, names[k]);
-    if (i < 0) throw InputError(path, names[k], "the .pcd file has no such field");
-    const pcl::PCLPointField& f = blob.fields[i];
-    if ((f.datatype != pcl::PCLPointField::FLOAT32 && f.datatype != pcl::PCLPointField::FLOAT64) ||
-        f.count != 1) {
-      throw InputError(path, names[k], "must be one float (TYPE F, SIZE 4 or 8, COUNT 1)");
+// LZF (liblzf's format, which PCL's binary_compressed uses): a control byte c below 32 is a run
+// of c + 1 literal bytes; otherwise c's top 3 bits L (7: plus the next byte) and its low 5 bits
+// with the next byte B say "copy L + 2 bytes from ((c & 31) << 8) + B + 1 bytes back".
+// Decompresses `in` into exactly out_n bytes; false on anything else.
+bool LzfDecompress(const uint8_t* in, size_t in_n, uint8_t* out, size_t out_n) {
+  size_t ip = 0, op = 0;
+  while (ip < in_n) {
+    const unsigned c = in[ip++];
+    if (c < 32) {
+      const size_t len = c + 1;
+      if (len > in_n - ip || len > out_n - op) return false;
+      std::memcpy(out + op, in + ip, len);
+      ip += len;
+      op += len;
+      continue;
     }
-    f64[k] = f.datatype == pcl::PCLPointField::FLOAT64;
-    offset[k] = f.offset;
-    if (offset[k] + (f64[k] ? 8 : 4) > step) {
-      throw InputError(path, names[k], "lies outside the point: SIZE and COUNT do not add up");
+    size_t len = c >> 5;
+    if (len == 7) {
+      if (ip >= in_n) return false;
+      len += in[ip++];
     }
+    if (ip >= in_n) return false;
+    const size_t back = ((c & 31u) << 8) + in[ip++] + 1;
+    len += 2;
+    if (back > op || len > out_n - op) return false;
+    const uint8_t* ref = out + op - back;
+    if (back >= len) {
+      std::memcpy(out + op, ref, len);
+    } else {
+      for (size_t k = 0; k < len; ++k) out[op + k] = ref[k];  // overlapping: a repeated pattern
+    }
+    op += len;
   }
+  return op == out_n;
+}
 
-  // as many points as the header says, all in the data
-  const size_t n = static_cast<size_t>(blob.width) * blob.height;
-  if (n == 0) throw InputError(path, "", "the .pcd file holds no points");
-  if (blob.width > static_cast<uint32_t>(std::numeric_limits<int>::max()) ||
-      blob.height > static_cast<uint32_t>(std::numeric_limits<int>::max()) ||
-      blob.data.size() / step < n) {
-    throw InputError(path, "", "the .pcd file holds less data than its header says");
-  }
+// Compresses `in` into `out`, which holds at least LzfBound(in_n) bytes; returns the bytes used.
+size_t LzfBound(size_t in_n) { return in_n + in_n / 32 + 16; }
 
-  // copy
-  Cloud cloud;
-  cloud.width = static_cast<int>(blob.width);
-  cloud.height = static_cast<int>(blob.height);
-  cloud.points.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const uint8_t* point = blob.data.data() + i * step;
-    for (int k = 0; k < 3; ++k) {
-      if (f64[k]) {
-        double v;
-        std::memcpy(&v, point + offset[k], sizeof v);
-        cloud.points[i][k] = static_cast<float>(v);
-      } else {
-        std::memcpy(&cloud.points[i][k], point + offset[k], sizeof(float));
+size_t LzfCompress(const uint8_t* in, size_t in_n, uint8_t* out) {
+  // the last position of each 3-byte sequence's hash, + 1 (0: none yet)
+  constexpr int kHashBits = 14;
+  std::vector<uint32_t> last(size_t{1} << kHashBits, 0);
+  auto hash = [&](size_t i) {
+    const uint32_t v = (uint32_t{in[i]} << 16) | (uint32_t{in[i + 1]} << 8) | in[i + 2];
+    return (v * 2654435761u) >> (32 - kHashBits);
+  };
+  constexpr size_t kMaxBack = 8192, kMaxMatch = 264, kMaxLiterals = 32;
+  size_t ip = 0, op = 0;
+  size_t control = op++;  // the open literal run's control byte
+  size_t literals = 0;
+  auto close_literals = [&] {
+    if (literals > 0) {
+      out[control] = static_cast<uint8_t>(literals - 1);
+    } else {
+      --op;  // no literal since the last match: drop the control byte
+    }
+  };
+  while (ip < in_n) {
+    // a match of 3 bytes or more, at most kMaxBack back
+    if (ip + 2 < in_n) {
+      const uint32_t h = hash(ip);
+      const size_t seen = last[h];
+      last[h] = static_cast<uint32_t>(ip + 1);
+      if (seen > 0 && ip - (seen - 1) <= kMaxBack) {
+        const size_t ref = seen - 1;
+        const size_t max_len = std::min(kMaxMatch, in_n - ip);
+        size_t len = 0;
+        while (len < max_len && in[ref + len] == in[ip + len]) ++len;
+        if (len >= 3) {
+          close_literals();
+          const size_t back = ip - ref - 1, l = len - 2;
+          if (l < 7) {
+            out[op++] = static_cast<uint8_t>((back >> 8) + (l << 5));
+          } else {
+            out[op++] = static_cast<uint8_t>((back >> 8) + (7 << 5));
+            out[op++] = static_cast<uint8_t>(l - 7);
+          }
+          out[op++] = static_cast<uint8_t>(back & 0xff);
+          ip += len;
+          control = op++;
+          literals = 0;
+          continue;
+        }
       }
     }
+
+    // a literal byte
+    out[op++] = in[ip++];
+    if (++literals == kMaxLiterals) {
+      out[control] = static_cast<uint8_t>(kMaxLiterals - 1);
+      control = op++;
+      literals = 0;
+    }
   }
-  return cloud;
+  close_literals();
+  return op;
+}
+
+// where x, y and z are: byte offset in a point (ascii: value index) and float64 or float32. Each
+// must be one float (float64 is narrowed).
+struct Axes {
+  size_t offset[3] = {0, 0, 0};  // byte in a point
+  size_t value[3] = {0, 0, 0};   // value in a point (ascii)
+  bool f64[3] = {false, false, false};
+};
+
+Axes FindAxes(const std::string& path, const PcdHeader& h) {
+  Axes a;
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    size_t offset = 0, value = 0, i = 0;
+    for (; i < h.fields.size() && h.fields[i] != names[k]; ++i) {
+      offset += h.sizes[i] * h.counts[i];
+      value += h.counts[i];
+    }
+    if (i == h.fields.size()) Fail(path, names[k], "the .pcd file has no such field");
+    if (h.types[i] != 'F' || h.counts[i] != 1) {
+      Fail(path, names[k], "must be one float (TYPE F, SIZE 4 or 8, COUNT 1)");
+    }
+    a.offset[k] = offset;
+    a.value[k] = value;
+    a.f64[k] = h.sizes[i] == 8;
+  }
+  return a;
+}
+
+float ReadFloat(const uint8_t* p, bool f64) {
+  if (f64) {
+    double v;
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<float>(v);
+  }
+  float v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// binary: point after point
+void ReadBinary(std::string_view data, const PcdHeader& h, const Axes& a, Cloud* cloud) {
+  size_t step = 0;
+  for (size_t i = 0; i < h.fields.size(); ++i) step += h.sizes[i] * h.counts[i];
+  const uint8_t* base = reinterpret_cast<const uint8_t*>(data.data());
+  for (size_t i = 0; i < cloud->points.size(); ++i) {
+    const uint8_t* point = base + i * step;
+    for (int k = 0; k < 3; ++k) cloud->points[i][k] = ReadFloat(point + a.offset[k], a.f64[k]);
+  }
+}
+
+// binary_compressed: the LZF block unpacks to each field's values for every point, field after
+// field
+void ReadCompressed(const std::string& path, std::string_view data, const PcdHeader& h,
+                    const Axes& a, Cloud* cloud) {
+  uint32_t sizes[2];
+  std::memcpy(sizes, data.data(), sizeof sizes);  // CheckDataFits: both there, and consistent
+  const uint8_t* packed = reinterpret_cast<const uint8_t*>(data.data()) + sizeof sizes;
+  std::unique_ptr<uint8_t[]> unpacked(new uint8_t[sizes[1]]);
+  if (!LzfDecompress(packed, sizes[0], unpacked.get(), sizes[1])) {
+    Fail(path, "DATA", "the compressed data is corrupt (it does not unpack to " +
+                           std::to_string(sizes[1]) + " bytes)");
+  }
+  const size_t n = cloud->points.size();
+  for (int k = 0; k < 3; ++k) {
+    const size_t size = a.f64[k] ? 8 : 4;
+    const uint8_t* values = unpacked.get() + n * a.offset[k];
+    for (size_t i = 0; i < n; ++i) cloud->points[i][k] = ReadFloat(values + i * size, a.f64[k]);
+  }
+}
+
+// ascii: a point a line, its values separated by blanks (blank lines skipped)
+void ReadAscii(const std::string& path, std::string_view data, const PcdHeader& h, const Axes& a,
+               Cloud* cloud) {
+  size_t per_point = 0;
+  for (uint64_t c : h.counts) per_point += c;
+  const size_t n = cloud->points.size();
+  size_t at = 0, point = 0;
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (point < n && at < data.size()) {
+    size_t end = data.find('\n', at);
+    if (end == std::string_view::npos) end = data.size();
+    std::string_view line = data.substr(at, end - at);
+    at = end + 1;
+    size_t values = 0;
+    for (size_t i = 0; i < line.size();) {
+      while (i < line.size() && blank(line[i])) ++i;
+      if (i == line.size()) break;
+      size_t j = i;
+      while (j < line.size() && !blank(line[j])) ++j;
+      for (int k = 0; k < 3; ++k) {
+        if (values != a.value[k]) continue;
+        double v = 0;
+        auto [end_of_number, ec] = std::from_chars(line.data() + i, line.data() + j, v);
+        if (ec != std::errc() || end_of_number != line.data() + j) {
+          Fail(path, "DATA", "point " + std::to_string(point + 1) + ": '" +
+                                 std::string(line.substr(i, std::min<size_t>(j - i, 20))) +
+                                 "' is not a number");
+        }
+        cloud->points[point][k] = static_cast<float>(v);
+      }
+      ++values;
+      i = j;
+    }
+    if (values == 0) continue;
+    if (values != per_point) {
+      Fail(path, "DATA", "point " + std::to_string(point + 1) + " has " + std::to_string(values) +
+                             " values, not " + std::to_string(per_point));
+    }
+    ++point;
+  }
+  if (point < n) {
+    Fail(path, "DATA", "ascii data of " + std::to_string(point) + " points, not " +
+                           std::to_string(n));
+  }
 }
 
 }  // namespace
 
 Cloud LoadPcd(const std::string& path) {
-  // the file must exist and parse
+  // the file must exist, and its header be consistent with its size
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "no such file");
-  pcl::PCLPointCloud2 blob;
-  {
-    QuietPcl quiet;
-    pcl::PCDReader reader;
-
-    // the header first, ours and PCL's: PCL 1.13's read() crashes on malformed headers
-    PcdHeader ours = ReadPcdHeader(path);
-    Eigen::Vector4f origin;
-    Eigen::Quaternionf orientation;
-    int version = 0, data_type = -1;
-    unsigned int data_idx = 0;
-    pcl::PCLPointCloud2 header;
-    int rc = -1;
-    try {
-      rc = reader.readHeader(path, header, origin, orientation, version, data_type, data_idx);
-    } catch (const std::exception& e) {
-      throw InputError(path, "", std::string("not a .pcd file: ") + e.what());
-    }
-    if (rc < 0 || header.fields.empty() || data_type < 0 || data_type > 2) {
-      throw InputError(path, "", "not a .pcd file (no valid header)");
-    }
-    if (header.width != ours.width || header.height != ours.height ||
-        header.fields.size() != ours.fields.size() ||
-        data_type != (ours.data == "ascii" ? 0 : ours.data == "binary" ? 1 : 2)) {
-      throw InputError(path, "", "PCL reads this .pcd header otherwise (WIDTH, HEIGHT, FIELDS "
-                                 "or DATA)");
-    }
-
-    // then the data
-    try {
-      rc = reader.read(path, blob);
-    } catch (const std::exception& e) {
-      throw InputError(path, "", std::string("not a readable .pcd file: ") + e.what());
-    }
-    if (rc < 0) throw InputError(path, "", "not a readable .pcd file");
+  MappedFile file(path);
+  const PcdHeader h = ReadPcdHeader(path, file.bytes());
+  const Axes axes = FindAxes(path, h);
+  if (h.width > static_cast<uint64_t>(std::numeric_limits<int>::max()) ||
+      h.height > static_cast<uint64_t>(std::numeric_limits<int>::max())) {
+    Fail(path, "WIDTH", "more than 2^31 - 1 points a row or rows");
   }
 
-  return CloudFromBlob(blob, path);
+  // x, y and z of every point, organization and holes kept
+  Cloud cloud;
+  cloud.width = static_cast<int>(h.width);
+  cloud.height = static_cast<int>(h.height);
+  cloud.points.resize(static_cast<size_t>(h.points));  // Eigen leaves them uninitialised
+  const std::string_view data = file.bytes().substr(h.data_at);
+  if (h.data == "binary") {
+    ReadBinary(data, h, axes, &cloud);
+  } else if (h.data == "binary_compressed") {
+    ReadCompressed(path, data, h, axes, &cloud);
+  } else {
+    ReadAscii(path, data, h, axes, &cloud);
+  }
+  return cloud;
 }
 
 void SavePcd(const Cloud& cloud, const std::string& path) {
-  // copy into PCL's type, honest about holes
-  pcl::PointCloud<pcl::PointXYZ> pcl_cloud;
-  bool organized = cloud.height > 1 &&
-                   static_cast<size_t>(cloud.width) * cloud.height == cloud.points.size();
-  pcl_cloud.width = organized ? cloud.width : static_cast<uint32_t>(cloud.points.size());
-  pcl_cloud.height = organized ? cloud.height : 1;
-  pcl_cloud.points.reserve(cloud.points.size());
-  for (const Eigen::Vector3f& p : cloud.points) pcl_cloud.points.emplace_back(p.x(), p.y(), p.z());
-  pcl_cloud.is_dense = CountValid(cloud) == cloud.points.size();
-
-  // write compressed
-  QuietPcl quiet;
-  if (pcl_cloud.empty() || pcl::io::savePCDFileBinaryCompressed(path, pcl_cloud) < 0) {
-    if (pcl_cloud.empty()) throw RunError(path + ": cannot write an empty cloud");
-    throw RunError(path + ": cannot write the .pcd file");
+  if (cloud.points.empty()) throw RunError(path + ": cannot write an empty cloud");
+  const size_t n = cloud.points.size();
+  if (n > std::numeric_limits<uint32_t>::max() / 12) {
+    throw RunError(path + ": cannot write more than 357913941 points compressed");
   }
+  const bool organized =
+      cloud.height > 1 && static_cast<size_t>(cloud.width) * cloud.height == n;
+
+  // x of every point, then y, then z, compressed
+  std::vector<float> fields(3 * n);
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) fields[k * n + i] = cloud.points[i][k];
+  }
+  const size_t raw = fields.size() * sizeof(float);
+  std::vector<uint8_t> packed(LzfBound(raw));
+  const uint32_t sizes[2] = {
+      static_cast<uint32_t>(LzfCompress(reinterpret_cast<const uint8_t*>(fields.data()), raw,
+                                        packed.data())),
+      static_cast<uint32_t>(raw)};
+
+  // the header as PCL writes it, then the block
+  char header[512];
+  std::snprintf(header, sizeof header,
+                "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\n"
+                "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH %zu\nHEIGHT %d\n"
+                "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS %zu\nDATA binary_compressed\n",
+                organized ? static_cast<size_t>(cloud.width) : n, organized ? cloud.height : 1,
+                n);
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  bool ok = out != nullptr;
+  ok = ok && std::fputs(header, out) >= 0;
+  ok = ok && std::fwrite(sizes, sizeof sizes, 1, out) == 1;
+  ok = ok && std::fwrite(packed.data(), 1, sizes[0], out) == sizes[0];
+  if (out && std::fclose(out) != 0) ok = false;
+  if (!ok) throw RunError(path + ": cannot write the .pcd file");
 }
 
 }  // namespace legi::perception

@@ -52,8 +52,8 @@ Cloud Transformed(const Cloud& cloud, const Eigen::Isometry3d& to_from);
 // organized when the file is. Throws legi::InputError(file, ...) for a missing or malformed file.
 Cloud LoadPcd(const std::string& path);
 
-// Writes a cloud as binary_compressed .pcd (is_dense set from the data). Throws
-// legi::RunError when the file cannot be written.
+// Writes a cloud as binary_compressed .pcd (fields x y z, float; organized when the cloud is),
+// which PCL reads. Throws legi::RunError when the file cannot be written.
 void SavePcd(const Cloud& cloud, const std::string& path);
 
 }  // namespace legi::perception
