@@ -4,6 +4,7 @@
 #include "legi/sensor/depth_renderer.h"
 
 #include <GL/gl.h>
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -194,7 +195,10 @@ TEST(Render, GlInfoIsRecorded) {
 
 TEST(Render, GlErrorsAreReported) {
   OsMesaContext gl(16, 16);
-  glEnable(0x7fff);  // no such capability: GL_INVALID_ENUM
+  // the first context loaded OSMesa, its GL functions global as if the program linked it
+  auto enable = reinterpret_cast<void (*)(GLenum)>(dlsym(RTLD_DEFAULT, "glEnable"));
+  ASSERT_NE(enable, nullptr);
+  enable(0x7fff);  // no such capability: GL_INVALID_ENUM
   EXPECT_THROW(CheckGlErrors("a test"), RunError);
   EXPECT_NO_THROW(CheckGlErrors("a test"));  // reading the error cleared it
 }
