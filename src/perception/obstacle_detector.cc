@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "legi/common/rng.h"
@@ -95,6 +96,60 @@ LEGI_TARGET_CLONES_AVX2 int RowToBody(const RowRays& k, int m, const float* __re
   return flying_inside;
 }
 
+// A rigid map of optical-frame points to the body frame, and the workspace there.
+struct PointMap {
+  float r[3][3];  // rotation, row-major
+  float t[3];     // translation
+  float lo[3], hi[3];  // the workspace's bounds
+};
+
+// The m points (optical frame: ox, oy, oz; NaN for a hole; flying-pixel flag e) in the body
+// frame, and 1 in keep[j] for those in the workspace that are not flying (a NaN is in no
+// workspace); returns how many in the workspace are flying. As RowToBody: no branch, no
+// aliasing, it vectorises.
+LEGI_TARGET_CLONES_AVX2 int PointsToBody(const PointMap& k, int m, const float* __restrict ox,
+                                         const float* __restrict oy, const float* __restrict oz,
+                                         const uint8_t* __restrict e, float* __restrict x,
+                                         float* __restrict y, float* __restrict z,
+                                         int32_t* __restrict keep) {
+  const PointMap c = k;
+  int flying_inside = 0;
+  for (int j = 0; j < m; ++j) {
+    const float qx = c.r[0][0] * ox[j] + c.r[0][1] * oy[j] + c.r[0][2] * oz[j] + c.t[0];
+    const float qy = c.r[1][0] * ox[j] + c.r[1][1] * oy[j] + c.r[1][2] * oz[j] + c.t[1];
+    const float qz = c.r[2][0] * ox[j] + c.r[2][1] * oy[j] + c.r[2][2] * oz[j] + c.t[2];
+    x[j] = qx;
+    y[j] = qy;
+    z[j] = qz;
+    const int32_t inside = (qx >= c.lo[0]) & (qx <= c.hi[0]) & (qy >= c.lo[1]) &
+                           (qy <= c.hi[1]) & (qz >= c.lo[2]) & (qz <= c.hi[2]);
+    const int32_t flying = e[j] != 0;
+    flying_inside += inside & flying;
+    keep[j] = inside & (flying ^ 1);
+  }
+  return flying_inside;
+}
+
+// An array that grows without initialising what it holds (a std::vector zero-fills it): a
+// buffer sized for a whole frame then costs page faults only where a frame writes into it.
+// Reserve keeps nothing of what it held.
+template <typename T>
+class Scratch {
+ public:
+  void Reserve(size_t n) {
+    if (n <= capacity_) return;
+    data_.reset(new T[n]);  // default-initialised: as the allocator gives it
+    capacity_ = n;
+  }
+  T* data() { return data_.get(); }
+  T& operator[](size_t i) { return data_[i]; }
+  const T& operator[](size_t i) const { return data_[i]; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  size_t capacity_ = 0;
+};
+
 }  // namespace
 
 struct ObstacleDetector::Impl {
@@ -102,15 +157,16 @@ struct ObstacleDetector::Impl {
 
   // passthrough output, body frame, as three arrays (the loops over them vectorise), and the
   // voxel cell of each point
-  std::vector<float> cropped_x, cropped_y, cropped_z;
-  std::vector<int32_t> cropped_cell;
+  Scratch<float> cropped_x, cropped_y, cropped_z;
+  Scratch<int32_t> cropped_cell;
   std::vector<float> column_a;  // (u - cx) / fx of each image column
   std::vector<uint8_t> edge_row;   // flying-pixel flags of one image row
   std::vector<float> row_x, row_y, row_z;  // one image row in the body frame
   std::vector<int32_t> row_keep;           // 1: inside the workspace and not flying
   std::vector<float> row_d, row_a;         // depth and ray of the used pixels of a row
   std::vector<uint8_t> row_e;              // and their flying-pixel flags
-  std::vector<float> cloud_depth;  // optical z of an organized cloud (0: no point)
+  std::vector<float> row_ox, row_oy, row_oz;  // a cloud's points of a row (or a chunk), optical
+  Scratch<float> cloud_depth;  // optical z of an organized cloud (0: no point)
   size_t n_cropped = 0;
   int edge_dropped = 0;            // pixels in the workspace the depth-edge filter removed
 
@@ -174,18 +230,26 @@ struct ObstacleDetector::Impl {
   }
 
   void Reserve(size_t n) {
-    if (cropped_x.size() < n) {
-      cropped_x.resize(n);
-      cropped_y.resize(n);
-      cropped_z.resize(n);
-      cropped_cell.resize(n);
-    }
+    cropped_x.Reserve(n);
+    cropped_y.Reserve(n);
+    cropped_z.Reserve(n);
+    cropped_cell.Reserve(n);
   }
 
-  void Put(size_t i, const Eigen::Vector3f& q) {
-    cropped_x[i] = q.x();
-    cropped_y[i] = q.y();
-    cropped_z[i] = q.z();
+  // the kept ones of the m points in row_x, row_y, row_z (row_keep) appended to the cropped
+  // points from n on; returns the new count. They come in long spans (the workspace's image,
+  // less the odd flying pixel): copied span by span
+  size_t AppendKept(int m, size_t n) {
+    for (int j = 0; j < m;) {
+      while (j < m && !row_keep[j]) ++j;
+      const int j0 = j;
+      while (j < m && row_keep[j]) ++j;
+      std::copy(row_x.begin() + j0, row_x.begin() + j, cropped_x.data() + n);
+      std::copy(row_y.begin() + j0, row_y.begin() + j, cropped_y.data() + n);
+      std::copy(row_z.begin() + j0, row_z.begin() + j, cropped_z.data() + n);
+      n += j - j0;
+    }
+    return n;
   }
 
   // passthrough: a depth frame to body-frame points inside the workspace
@@ -261,70 +325,97 @@ struct ObstacleDetector::Impl {
       // the row in the body frame and what the passthrough keeps of it
       dropped += RowToBody(ray, m, d_use, a_use, e_use, row_x.data(), row_y.data(), row_z.data(),
                            row_keep.data());
+      n = AppendKept(m, n);
+    }
+    n_cropped = n;
+    edge_dropped = dropped;
+  }
 
-      // the kept pixels come in long spans (the workspace's image, less the odd flying pixel):
-      // copy span by span
-      for (int j = 0; j < m;) {
-        while (j < m && !row_keep[j]) ++j;
-        const int j0 = j;
-        while (j < m && row_keep[j]) ++j;
-        std::copy(row_x.begin() + j0, row_x.begin() + j, cropped_x.begin() + n);
-        std::copy(row_y.begin() + j0, row_y.begin() + j, cropped_y.begin() + n);
-        std::copy(row_z.begin() + j0, row_z.begin() + j, cropped_z.begin() + n);
-        n += j - j0;
+  // passthrough: an optical-frame cloud to body-frame points inside the workspace, a row (or a
+  // chunk) at a time through the vectorised transform, as depth frames
+  void CropCloud(const Cloud& cloud, const Eigen::Isometry3d& body_from_optical) {
+    const Workspace& w = p.workspace;
+    PointMap map;
+    const Eigen::Matrix3f r = body_from_optical.linear().cast<float>();
+    const Eigen::Vector3f t = body_from_optical.translation().cast<float>();
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) map.r[i][j] = r(i, j);
+      map.t[i] = t[i];
+    }
+    const double lo[3] = {w.x_min_m, w.y_min_m, w.z_min_m};
+    const double hi[3] = {w.x_max_m, w.y_max_m, w.z_max_m};
+    for (int i = 0; i < 3; ++i) {
+      map.lo[i] = static_cast<float>(lo[i]);
+      map.hi[i] = static_cast<float>(hi[i]);
+    }
+    Reserve(cloud.points.size());
+    size_t n = 0;
+    int dropped = 0;
+
+    // m points, every step-th from `first`, with their flying-pixel flags
+    auto take = [&](const Eigen::Vector3f* first, int m, int step, const uint8_t* flying) {
+      for (int j = 0; j < m; ++j) {
+        const Eigen::Vector3f& o = first[static_cast<size_t>(j) * step];
+        row_ox[j] = o.x();
+        row_oy[j] = o.y();
+        row_oz[j] = o.z();
+      }
+      dropped += PointsToBody(map, m, row_ox.data(), row_oy.data(), row_oz.data(), flying,
+                              row_x.data(), row_y.data(), row_z.data(), row_keep.data());
+      n = AppendKept(m, n);
+    };
+
+    // organized clouds: the depth-edge filter on their z, pixels skipped as in depth frames
+    const bool organized = cloud.organized() &&
+                           static_cast<size_t>(cloud.width) * cloud.height == cloud.points.size();
+    const int step = p.pixel_stride;
+    if (organized && (step > 1 || p.edge_filter)) {
+      const int width = cloud.width, height = cloud.height;
+      if (p.edge_filter) {
+        cloud_depth.Reserve(cloud.points.size());
+        for (size_t i = 0; i < cloud.points.size(); ++i) {
+          const float z = cloud.points[i].z();
+          cloud_depth[i] = Valid(cloud.points[i]) && z > 0 ? z : 0.0f;
+        }
+      }
+      const int m = (width + step - 1) / step;
+      Rows(m);
+      edge_row.assign(width, 0);
+      row_e.resize(m);
+      const float jump = static_cast<float>(p.edge_jump_per_m);
+      for (int v = 0; v < height; v += step) {
+        if (p.edge_filter) {
+          std::fill(edge_row.begin(), edge_row.end(), 0);
+          FlagDepthEdgesRow(cloud_depth.data(), width, height, v, 0, width, jump,
+                            p.edge_reach_px, edge_row.data());
+        }
+        const uint8_t* flying = edge_row.data();
+        if (step > 1) {
+          for (int j = 0; j < m; ++j) row_e[j] = edge_row[static_cast<size_t>(j) * step];
+          flying = row_e.data();
+        }
+        take(cloud.points.data() + static_cast<size_t>(v) * width, m, step, flying);
+      }
+    } else {
+      // every point, in chunks
+      constexpr int kChunk = 1024;
+      Rows(kChunk);
+      row_e.assign(kChunk, 0);
+      for (size_t i = 0; i < cloud.points.size(); i += kChunk) {
+        const int m = static_cast<int>(std::min<size_t>(kChunk, cloud.points.size() - i));
+        take(cloud.points.data() + i, m, 1, row_e.data());
       }
     }
     n_cropped = n;
     edge_dropped = dropped;
   }
 
-  // passthrough: an optical-frame cloud to body-frame points inside the workspace
-  void CropCloud(const Cloud& cloud, const Eigen::Isometry3d& body_from_optical) {
-    const Workspace& w = p.workspace;
-    Eigen::Matrix3f r = body_from_optical.linear().cast<float>();
-    Eigen::Vector3f t = body_from_optical.translation().cast<float>();
-    Eigen::Array3f lo(w.x_min_m, w.y_min_m, w.z_min_m), hi(w.x_max_m, w.y_max_m, w.z_max_m);
-    Reserve(cloud.points.size());
-    size_t n = 0;
-    int dropped = 0;
-    auto take = [&](const Eigen::Vector3f& o, bool flying) {
-      if (!Valid(o)) return;
-      Eigen::Vector3f q = r * o + t;
-      Put(n, q);
-      const bool inside = (q.array() >= lo).all() && (q.array() <= hi).all();
-      dropped += inside & flying;
-      n += inside & !flying;
-    };
-
-    // organized clouds: the depth-edge filter on their z, pixels skipped as in depth frames
-    bool organized = cloud.organized() &&
-                     static_cast<size_t>(cloud.width) * cloud.height == cloud.points.size();
-    if (organized && (p.pixel_stride > 1 || p.edge_filter)) {
-      const int w = cloud.width, h = cloud.height;
-      if (p.edge_filter) {
-        cloud_depth.resize(cloud.points.size());
-        for (size_t i = 0; i < cloud.points.size(); ++i) {
-          const float z = cloud.points[i].z();
-          cloud_depth[i] = Valid(cloud.points[i]) && z > 0 ? z : 0.0f;
-        }
-      }
-      edge_row.assign(w, 0);
-      const float jump = static_cast<float>(p.edge_jump_per_m);
-      for (int v = 0; v < h; v += p.pixel_stride) {
-        if (p.edge_filter) {
-          std::fill(edge_row.begin(), edge_row.end(), 0);
-          FlagDepthEdgesRow(cloud_depth.data(), w, h, v, 0, w, jump, p.edge_reach_px,
-                            edge_row.data());
-        }
-        for (int u = 0; u < w; u += p.pixel_stride) {
-          take(cloud.points[static_cast<size_t>(v) * w + u], edge_row[u] != 0);
-        }
-      }
-    } else {
-      for (const Eigen::Vector3f& o : cloud.points) take(o, false);
+  // the row buffers for m points
+  void Rows(int m) {
+    for (std::vector<float>* b : {&row_ox, &row_oy, &row_oz, &row_x, &row_y, &row_z}) {
+      b->resize(m);
     }
-    n_cropped = n;
-    edge_dropped = dropped;
+    row_keep.resize(m);
   }
 
   // voxel grid: centroid per occupied voxel; the grid is left clean for the next frame

@@ -336,35 +336,52 @@ PcdHeader ReadPcdHeader(const std::string& path, std::string_view file) {
 // LZF (liblzf's format, which PCL's binary_compressed uses): a control byte c below 32 is a run
 // of c + 1 literal bytes; otherwise c's top 3 bits L (7: plus the next byte) and its low 5 bits
 // with the next byte B say "copy L + 2 bytes from ((c & 31) << 8) + B + 1 bytes back".
-// Decompresses `in` into exactly out_n bytes; false on anything else.
+// Decompresses `in` into exactly out_n bytes; false on anything else. `out` holds out_n +
+// kLzfSlack bytes: copies run in whole blocks of 16 or 32 bytes, up to 31 past what they copy
+// (what comes next overwrites it), so that most take no call and no loop.
+constexpr size_t kLzfSlack = 32;
+
 bool LzfDecompress(const uint8_t* in, size_t in_n, uint8_t* out, size_t out_n) {
   size_t ip = 0, op = 0;
   while (ip < in_n) {
     const unsigned c = in[ip++];
     if (c < 32) {
+      // literals: at most 32
       const size_t len = c + 1;
       if (len > in_n - ip || len > out_n - op) return false;
-      std::memcpy(out + op, in + ip, len);
+      std::memcpy(out + op, in + ip, in_n - ip >= 32 ? 32 : len);
       ip += len;
       op += len;
       continue;
     }
+
+    // a copy of what came before
     size_t len = c >> 5;
     if (len == 7) {
       if (ip >= in_n) return false;
       len += in[ip++];
     }
     if (ip >= in_n) return false;
-    const size_t back = ((c & 31u) << 8) + in[ip++] + 1;
+    size_t back = ((c & 31u) << 8) + in[ip++] + 1;
     len += 2;
     if (back > op || len > out_n - op) return false;
-    const uint8_t* ref = out + op - back;
-    if (back >= len) {
-      std::memcpy(out + op, ref, len);
-    } else {
-      for (size_t k = 0; k < len; ++k) out[op + k] = ref[k];  // overlapping: a repeated pattern
-    }
+    uint8_t* to = out + op;
+    const uint8_t* from = to - back;
     op += len;
+    // closer than 16 bytes: a repeated pattern, doubled until it spans 16 (from stays put)
+    while (back < 16 && len > 0) {
+      const size_t k = std::min(back, len);
+      std::memcpy(to, from, k);
+      to += k;
+      len -= k;
+      back += back;
+    }
+    // then 16 bytes at a time, each already written
+    for (; len > 0; len = len > 16 ? len - 16 : 0) {
+      std::memcpy(to, from, 16);
+      to += 16;
+      from += 16;
+    }
   }
   return op == out_n;
 }
@@ -489,16 +506,25 @@ void ReadCompressed(const std::string& path, std::string_view data, const PcdHea
   uint32_t sizes[2];
   std::memcpy(sizes, data.data(), sizeof sizes);  // CheckDataFits: both there, and consistent
   const uint8_t* packed = reinterpret_cast<const uint8_t*>(data.data()) + sizeof sizes;
-  std::unique_ptr<uint8_t[]> unpacked(new uint8_t[sizes[1]]);
+  std::unique_ptr<uint8_t[]> unpacked(new uint8_t[sizes[1] + kLzfSlack]);
   if (!LzfDecompress(packed, sizes[0], unpacked.get(), sizes[1])) {
     Fail(path, "DATA", "the compressed data is corrupt (it does not unpack to " +
                            std::to_string(sizes[1]) + " bytes)");
   }
   const size_t n = cloud->points.size();
-  for (int k = 0; k < 3; ++k) {
-    const size_t size = a.f64[k] ? 8 : 4;
-    const uint8_t* values = unpacked.get() + n * a.offset[k];
-    for (size_t i = 0; i < n; ++i) cloud->points[i][k] = ReadFloat(values + i * size, a.f64[k]);
+  const uint8_t* values[3];
+  for (int k = 0; k < 3; ++k) values[k] = unpacked.get() + n * a.offset[k];
+  if (!a.f64[0] && !a.f64[1] && !a.f64[2]) {
+    // float32, the usual: one pass
+    for (size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < 3; ++k) std::memcpy(&cloud->points[i][k], values[k] + 4 * i, 4);
+    }
+    return;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      cloud->points[i][k] = ReadFloat(values[k] + (a.f64[k] ? 8 : 4) * i, a.f64[k]);
+    }
   }
 }
 
