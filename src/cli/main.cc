@@ -212,7 +212,8 @@ int Run(const std::string& file, int trial, bool seed_given, long long seed, std
 
 // `legipulate perceive`: the pipeline on a scenario's first frame or on a recorded cloud
 int Perceive(const std::string& p_scenario, const std::string& p_cloud, const std::string& p_pose,
-             const std::string& p_workspace, const std::string& p_out, const std::string& p_save) {
+             const std::string& p_workspace, const std::string& p_out, const std::string& p_save,
+             int p_repeat) {
   if (p_scenario.empty() && p_cloud.empty()) {
     throw legi::InputError("perceive", "", "give --scenario or --cloud");
   }
@@ -220,7 +221,7 @@ int Perceive(const std::string& p_scenario, const std::string& p_cloud, const st
   if (!p_cloud.empty()) {
     // what the cloud was placed and cropped with, said beside the result
     legi::perception::PcdPlacement used;
-    d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save, &used);
+    d = legi::perception::PerceivePcd(p_cloud, p_pose, p_workspace, {}, p_save, &used, p_repeat);
     const legi::perception::CameraPose& pose = used.camera_pose;
     const legi::perception::Workspace& w = used.workspace;
     std::fprintf(stderr,
@@ -239,7 +240,7 @@ int Perceive(const std::string& p_scenario, const std::string& p_cloud, const st
       throw legi::InputError("--camera-pose", "", "only with --cloud (a scenario has its camera)");
     }
     d = legi::experiment::PerceiveScenario(legi::scenario::LoadScenario(p_scenario),
-                                           p_workspace, p_save);
+                                           p_workspace, p_save, p_repeat);
   }
   for (const std::string& w : d.warnings) std::fprintf(stderr, "perceive: warning: %s\n", w.c_str());
   std::string text = d.ToJson().dump(2) + "\n";
@@ -335,6 +336,7 @@ int main(int argc, char** argv) {
   // perceive
   CLI::App* perceive = app.add_subcommand("perceive", "Run the perception pipeline alone");
   std::string p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save;
+  int p_repeat = 1;
   auto* p_s = perceive->add_option("--scenario", p_scenario, "Scenario YAML (first depth frame)");
   auto* p_c = perceive->add_option("--cloud", p_cloud, "Recorded .pcd (camera optical frame)");
   p_s->excludes(p_c);
@@ -342,6 +344,11 @@ int main(int argc, char** argv) {
   perceive->add_option("--workspace", p_workspace, "\"xmin xmax ymin ymax zmin zmax\" (m)");
   perceive->add_option("--out", p_out, "Output JSON file");
   perceive->add_option("--save-cloud", p_save, "Write the input cloud as DIR/input.pcd");
+  perceive->add_option("--repeat", p_repeat,
+                       "Run the pipeline N times on the same input; the JSON is the first run's, "
+                       "with the median stage times of the other N - 1 in `warm` (a frame's cost "
+                       "when perception runs on every frame)")
+      ->check(AtLeast(1))->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -372,7 +379,9 @@ int main(int argc, char** argv) {
       std::fputs((st_json ? j.dump(2) + "\n" : legi::batch::StatusText(st_dir, j)).c_str(), stdout);
       return kExitOk;
     }
-    if (*perceive) return Perceive(p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save);
+    if (*perceive) {
+      return Perceive(p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save, p_repeat);
+    }
   } catch (const legi::InputError& e) {
     std::fprintf(stderr, "legipulate: %s\n", e.what());
     return kExitBadInput;

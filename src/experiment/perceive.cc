@@ -8,7 +8,7 @@
 namespace legi::experiment {
 
 perception::Detection PerceiveScenario(const scenario::Scenario& s, const std::string& workspace,
-                                       const std::string& save_cloud_dir) {
+                                       const std::string& save_cloud_dir, int repeat) {
   // every option first
   scenario::PerceptionParams params = s.perception;
   if (!workspace.empty()) params.workspace = perception::ParseWorkspace(workspace);
@@ -26,7 +26,9 @@ perception::Detection PerceiveScenario(const scenario::Scenario& s, const std::s
   DepthImage frame = camera.Capture(sim.model(), sim.mutable_data());
 
   perception::ObstacleDetector detector(params);
+  detector.Reserve(frame.intrinsics);
   perception::Detection d = detector.Detect(frame);
+  perception::RepeatDetection(repeat, [&] { return detector.Detect(frame); }, &d);
   d.warnings = perception::WorkspaceWarnings(d, params.workspace, params.voxel_leaf_m);
   if (!save_cloud_dir.empty()) {
     perception::SaveInputCloud(perception::CloudFromDepth(frame), save_cloud_dir);

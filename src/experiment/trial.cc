@@ -273,7 +273,10 @@ std::array<Eigen::Vector3d, 5> TrueKeyPoints(const scenario::Object& o,
 class Perception : public LoopObserver {
  public:
   Perception(sensor::DepthCamera& camera, const scenario::PerceptionParams& params)
-      : camera_(camera), detector_(params) {}
+      : camera_(camera), detector_(params) {
+    // the buffers for the camera's frames now, not in the first frame the robot looks at
+    detector_.Reserve(camera_.intrinsics());
+  }
 
   bool looking = false;
   std::optional<perception::Detection> latest;  // the newest frame's detection

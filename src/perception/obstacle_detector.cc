@@ -1,5 +1,8 @@
 // The fast pipeline: the paper's stages on plain arrays, without PCL copies.
 #include <Eigen/Eigenvalues>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -130,16 +133,30 @@ LEGI_TARGET_CLONES_AVX2 int PointsToBody(const PointMap& k, int m, const float* 
   return flying_inside;
 }
 
+// The pages of [data, data + bytes) mapped in now, in one call rather than a fault each
+// (madvise MADV_POPULATE_WRITE, Linux 5.14; before it, a write to each page).
+void FaultIn(void* data, size_t bytes) {
+  const uintptr_t page = static_cast<uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const uintptr_t a = reinterpret_cast<uintptr_t>(data), b = a + bytes;
+  const uintptr_t first = (a + page - 1) / page * page, end = b / page * page;
+  if (first >= end) return;
+#ifdef MADV_POPULATE_WRITE
+  if (::madvise(reinterpret_cast<void*>(first), end - first, MADV_POPULATE_WRITE) == 0) return;
+#endif
+  for (uintptr_t p = first; p < end; p += page) *reinterpret_cast<volatile char*>(p) = 0;
+}
+
 // An array that grows without initialising what it holds (a std::vector zero-fills it): a
-// buffer sized for a whole frame then costs page faults only where a frame writes into it.
-// Reserve keeps nothing of what it held.
+// buffer sized for a whole frame then costs page faults only where a frame writes into it, or,
+// with `fault_in`, all of them now. Reserve keeps nothing of what it held.
 template <typename T>
 class Scratch {
  public:
-  void Reserve(size_t n) {
+  void Reserve(size_t n, bool fault_in = false) {
     if (n <= capacity_) return;
     data_.reset(new T[n]);  // default-initialised: as the allocator gives it
     capacity_ = n;
+    if (fault_in) FaultIn(data_.get(), n * sizeof(T));
   }
   T* data() { return data_.get(); }
   T& operator[](size_t i) { return data_[i]; }
@@ -229,11 +246,11 @@ struct ObstacleDetector::Impl {
     centres = internal::SearchCentres(w, p.search_step_m);
   }
 
-  void Reserve(size_t n) {
-    cropped_x.Reserve(n);
-    cropped_y.Reserve(n);
-    cropped_z.Reserve(n);
-    cropped_cell.Reserve(n);
+  void Reserve(size_t n, bool fault_in = false) {
+    cropped_x.Reserve(n, fault_in);
+    cropped_y.Reserve(n, fault_in);
+    cropped_z.Reserve(n, fault_in);
+    cropped_cell.Reserve(n, fault_in);
   }
 
   // the kept ones of the m points in row_x, row_y, row_z (row_keep) appended to the cropped
@@ -769,6 +786,21 @@ ObstacleDetector::ObstacleDetector(const PerceptionParams& params)
 ObstacleDetector::~ObstacleDetector() = default;
 
 const PerceptionParams& ObstacleDetector::params() const { return impl_->p; }
+
+void ObstacleDetector::Reserve(const Intrinsics& intrinsics) {
+  const int w = std::max(intrinsics.width, 0), h = std::max(intrinsics.height, 0);
+  impl_->Reserve(static_cast<size_t>(w) * h, true);
+  impl_->Rows(w);
+  impl_->row_d.resize(w);
+  impl_->row_a.resize(w);
+  impl_->row_e.resize(w);
+}
+
+void ObstacleDetector::Reserve(const Cloud& like) {
+  impl_->Reserve(like.points.size(), true);
+  if (like.organized() && impl_->p.edge_filter) impl_->cloud_depth.Reserve(like.size(), true);
+  impl_->Rows(std::max(like.width, 1024));
+}
 
 Detection ObstacleDetector::Detect(const DepthImage& depth) {
   Detection d;

@@ -1,5 +1,6 @@
 #include "legi/perception/perceive.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -142,9 +143,45 @@ void SaveInputCloud(const Cloud& cloud, const std::string& dir) {
   SavePcd(cloud, (std::filesystem::path(dir) / "input.pcd").string());
 }
 
+void RepeatDetection(int runs, const std::function<Detection()>& detect, Detection* first) {
+  // the later runs, each as the first
+  std::vector<Detection> later;
+  for (int r = 1; r < runs; ++r) {
+    later.push_back(detect());
+    const Detection& d = later.back();
+    if (d.detected != first->detected || d.stages.size() != first->stages.size() ||
+        d.box.center_m != first->box.center_m || d.box.size_m != first->box.size_m) {
+      throw RunError("perceive --repeat: run " + std::to_string(r + 1) +
+                     " detected otherwise than the first");
+    }
+  }
+  first->warm = {};
+  if (later.empty()) return;
+
+  // the median of each stage, and of the whole
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t m = v.size() / 2;
+    return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
+  };
+  first->warm.runs = static_cast<int>(later.size());
+  for (size_t s = 0; s < first->stages.size(); ++s) {
+    std::vector<double> ms;
+    for (const Detection& d : later) ms.push_back(d.stages[s].ms);
+    first->warm.stages.push_back({first->stages[s].name, median(ms), first->stages[s].points_out});
+  }
+  std::vector<double> total, cpu;
+  for (const Detection& d : later) {
+    total.push_back(d.total_ms);
+    cpu.push_back(d.total_cpu_ms);
+  }
+  first->warm.total_ms = median(total);
+  first->warm.total_cpu_ms = median(cpu);
+}
+
 Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pose,
                       const std::string& workspace, PerceptionParams params,
-                      const std::string& save_cloud_dir, PcdPlacement* used) {
+                      const std::string& save_cloud_dir, PcdPlacement* used, int repeat) {
   // every option first, then the file: bad input writes nothing
   CameraPose pose = camera_pose.empty() ? WeaverD435Pose() : ParseCameraPose(camera_pose);
   if (!workspace.empty()) params.workspace = ParseWorkspace(workspace);
@@ -154,7 +191,10 @@ Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pos
 
   // detect, then save the input as it was read
   ObstacleDetector detector(params);
-  Detection detection = detector.Detect(cloud, BodyFromOptical(pose));
+  detector.Reserve(cloud);
+  const Eigen::Isometry3d body_from_optical = BodyFromOptical(pose);
+  Detection detection = detector.Detect(cloud, body_from_optical);
+  RepeatDetection(repeat, [&] { return detector.Detect(cloud, body_from_optical); }, &detection);
   detection.warnings = WorkspaceWarnings(detection, params.workspace, params.voxel_leaf_m);
   if (!save_cloud_dir.empty()) SaveInputCloud(cloud, save_cloud_dir);
   if (used) *used = {pose, params.workspace};

@@ -235,6 +235,12 @@ nlohmann::json Detection::ToJson() const {
     j["points"][s.name] = s.points_out;
   }
   j["total_ms"] = total_ms;
+  j["total_cpu_ms"] = total_cpu_ms;
+  if (warm.runs > 0) {
+    j["warm"] = {{"runs", warm.runs}, {"stage_ms", nlohmann::json::object()},
+                 {"total_ms", warm.total_ms}, {"total_cpu_ms", warm.total_cpu_ms}};
+    for (const Stage& s : warm.stages) j["warm"]["stage_ms"][s.name] = s.ms;
+  }
   j["ground_plane"] = ground_found ? nlohmann::json{{"normal", vec(ground.normal_up)},
                                                     {"offset_m", ground.offset_m},
                                                     {"inliers", ground_inliers}}

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <time.h>
+
 #include <chrono>
 #include <string>
 #include <vector>
@@ -24,14 +26,22 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
+// this thread's CPU time, millisecond
+inline double ThreadCpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 // Records stages and failures into a Detection.
 class StageLog {
  public:
-  explicit StageLog(Detection* d) : d_(d) {}
+  explicit StageLog(Detection* d) : d_(d), cpu_start_ms_(ThreadCpuMs()) {}
   // closes the running stage with its output count; false (and the failure) when it is empty
   bool End(const std::string& name, size_t points_out, const std::string& why_if_empty) {
     d_->stages.push_back({name, watch_.Ms(), points_out});
     d_->total_ms += d_->stages.back().ms;
+    d_->total_cpu_ms = ThreadCpuMs() - cpu_start_ms_;
     watch_.Restart();
     if (points_out > 0) return true;
     Fail(name, why_if_empty);
@@ -45,6 +55,7 @@ class StageLog {
  private:
   Detection* d_;
   Stopwatch watch_;
+  double cpu_start_ms_;
 };
 
 // The minimum-area rectangle around 2D points: centre, yaw in (-pi/4, pi/4], extents along the

@@ -113,13 +113,25 @@ struct Detection {
   int searches = 0;  // radius searches run before one found the obstacle
 
   std::vector<Stage> stages;
-  double total_ms = 0.0;
+  double total_ms = 0.0;      // wall time of the stages
+  double total_cpu_ms = 0.0;  // this thread's CPU time over them: what the frame cost, less the
+                              // time other programs had the core (a shared machine)
+  // `perceive --repeat N`: the N - 1 runs after this one on the same input with the same
+  // detector (its buffers, the caches and the branch predictors warm), their median wall time
+  // per stage and in all, and their median CPU time; runs 0 when it was not repeated
+  struct Warm {
+    int runs = 0;
+    std::vector<Stage> stages;
+    double total_ms = 0.0;
+    double total_cpu_ms = 0.0;
+  } warm;
   std::string pipeline;  // "legi" or "reference"
   // for a person: the workspace limits the box reaches (perceive fills them: WorkspaceWarnings)
   std::vector<std::string> warnings;
 
   // the `perceive` JSON (docs/records.md): detected, bbox {center_m, size_m, yaw_deg},
-  // key_points_m, stage_ms, points, failed_stage, failure, ground_plane, clusters, counts.
+  // key_points_m, stage_ms, points, failed_stage, failure, ground_plane, clusters, counts, and
+  // warm when it was repeated.
   nlohmann::json ToJson() const;
 };
 
@@ -137,6 +149,12 @@ class ObstacleDetector {
   Detection Detect(const Cloud& optical, const Eigen::Isometry3d& body_from_optical);
 
   const PerceptionParams& params() const;
+
+  // Makes room for frames of these intrinsics, or clouds of the size (and organization) of
+  // `like`, and maps it in now, so that the first frame costs what the later ones do (its
+  // buffers are otherwise allocated and faulted in while it runs); a larger frame grows them.
+  void Reserve(const Intrinsics& intrinsics);
+  void Reserve(const Cloud& like);
 
  private:
   struct Impl;

@@ -2,6 +2,7 @@
 // call from a .pcd file to a Detection.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "legi/perception/cloud.h"
@@ -36,13 +37,20 @@ Workspace ParseWorkspace(const std::string& text, const std::string& option = "-
 // Every option is checked before anything is written. Throws legi::InputError (bad file or
 // option) or legi::RunError (cannot write). When `used` is given, it gets the camera pose and
 // the workspace the cloud was placed and cropped with (the defaults where none was given).
+// repeat > 1 runs the detector that many times on the cloud (RepeatDetection).
 struct PcdPlacement {
   CameraPose camera_pose;
   Workspace workspace;
 };
 Detection PerceivePcd(const std::string& pcd_file, const std::string& camera_pose,
                       const std::string& workspace, PerceptionParams params,
-                      const std::string& save_cloud_dir = "", PcdPlacement* used = nullptr);
+                      const std::string& save_cloud_dir = "", PcdPlacement* used = nullptr,
+                      int repeat = 1);
+
+// `perceive --repeat N`: runs `detect` (the same input, the same detector) N - 1 more times after
+// *first, the run that is reported, and puts their median stage times in first->warm. Throws
+// legi::RunError when a run detects otherwise than the first (the pipeline is deterministic).
+void RepeatDetection(int runs, const std::function<Detection()>& detect, Detection* first);
 
 // One line for each workspace limit the detected box reaches within margin_m (a voxel): the
 // crop may have cut the object there, and its box and key points with it. Empty when nothing
