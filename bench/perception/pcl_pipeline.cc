@@ -13,7 +13,8 @@
 // Options as perceive's (the same defaults: Weaver's D435 mount, the default workspace).
 // Prints the detection JSON of perceive (docs/records.md), "pipeline": "reference", with
 // "aabb_m" (getMinMax3D of the chosen cluster's voxels) and "load_ms" added. Exit code 0 (with
-// or without a detection), 2 for a bad option or a file PCL cannot read.
+// or without a detection), 2 for a bad option or a file PCL refuses (PCL 1.13 crashes on some
+// malformed files instead: tests/fuzz/README.md).
 #include <pcl/common/common.h>
 #include <pcl/io/pcd_io.h>
 

@@ -14,3 +14,13 @@ foreach(t "cli/Cli.BatchIsTheSameWithOneOrTwoJobs" "cli/Cli.ShardsAndResumeAddUp
 endforeach()
 ]=])
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
+
+# perceive --cloud on a real capture, and against the obvious PCL program when the benchmarks
+# are built (bench/perception/pcl_pipeline; its target is defined after this folder's)
+legi_add_test(cli_perceive_test SOURCES perceive_cloud_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(cli_perceive_test legipulate)
+if(LEGI_BUILD_BENCHMARKS)
+  target_compile_definitions(cli_perceive_test
+                             PRIVATE LEGI_PCL_PIPELINE="$<TARGET_FILE:pcl_pipeline>")
+  add_dependencies(cli_perceive_test pcl_pipeline)
+endif()
