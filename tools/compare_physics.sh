@@ -5,7 +5,7 @@
 #   tools/compare_physics.sh [--trials N] [--jobs J] [--out DIR] [--binary EXE] A B
 #
 # A and B are each either
-#   - a legipulate binary (a path; copy it elsewhere first if you are about to rebuild it), or
+#   - a legipulate binary (a path), with this checkout's models/, or
 #   - `option:ATTR=VALUE[,ATTR=VALUE...]`: EXE (default build/legipulate) with those attributes
 #     of the robot model's <option> changed (models/weaver/weaver.xml, in a scratch copy of
 #     models/ that LEGI_ROOT points at), for example `option:noslip_iterations=0,tolerance=1e-6`;
@@ -68,10 +68,11 @@ run_setting() {
   fi
   rm -rf "$dir" "$dir.root"
   mkdir -p "$dir.root"
-  cp "$bin" "$dir.root/legipulate"  # a rebuild meanwhile must not change the run
+  # copies: a rebuild or an edit of models/ meanwhile must not change the run
+  cp "$bin" "$dir.root/legipulate"
+  cp -r "$root/models" "$dir.root/models"
+  root_dir=$dir.root
   if [[ $setting == option:* ]]; then
-    cp -r "$root/models" "$dir.root/models"
-    root_dir=$dir.root
     /usr/bin/python3 - "$dir.root/models/weaver/weaver.xml" "$opt" <<'PY' || return 2
 import re, sys
 path, attrs = sys.argv[1], sys.argv[2]
