@@ -5,14 +5,15 @@
 #   tools/compare_physics.sh [--trials N] [--jobs J] [--out DIR] [--binary EXE] A B
 #
 # A and B are each either
-#   - a legipulate binary (a path), with this checkout's models/, or
+#   - a legipulate binary (a path), run with this checkout's models/ and scenarios, or
 #   - `option:ATTR=VALUE[,ATTR=VALUE...]`: EXE (default build/legipulate) with those attributes
 #     of the robot model's <option> changed (models/weaver/weaver.xml, in a scratch copy of
 #     models/ that LEGI_ROOT points at), for example `option:noslip_iterations=0,tolerance=1e-6`;
 #     `option:` alone is the model as it is.
 # It runs `batch` on scenarios/{paper,extra,faults} with N trials each (default 20) and J jobs
 # (default 2) for A, then for B, each into a folder of DIR (default: a new folder under /tmp)
-# named after the binary's hash, the setting and N; a setting already run there is not run again,
+# named after the binary's hash, the models' and scenarios' hash, the setting and N (copies of
+# all four are what runs); a setting already run there is not run again,
 # so that several candidates B can be compared with one A. It prints, per scenario: the outcomes
 # of A and B, the trials whose outcome differs, the mean over trials of the manipulating leg's
 # peak effort (the largest peak_abs_effort of its five joints)
@@ -21,17 +22,19 @@
 # there), the torso's mean drift (torso_drift_m), and the physics' CPU time (cpu_ms.physics).
 # A setting is kept when every scenario has the same outcome counts and no scenario's mean peak,
 # of the manipulating leg or of the supporting legs, moves by 3 % or more: then it exits 0, else
-# 1 (2: bad arguments). Over 20 trials of 24
-# scenarios, about 15 minutes a setting with 2 cores.
+# 1 (2: bad arguments or a failed run). A trial that ends in an error counts as its outcome.
+# Over 20 trials of 24 scenarios, about 15 minutes a setting with 2 cores.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 trials=20
 jobs=2
 out=""
 binary=$root/build/legipulate
-usage() { sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,26p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [[ $# -gt 0 ]]; do
   case $1 in
+    --trials|--jobs|--out|--binary)
+      [[ $# -ge 2 ]] || { echo "compare_physics.sh: $1 needs a value" >&2; exit 2; } ;;&
     --trials) trials=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
@@ -47,7 +50,13 @@ done
 if [[ -z $out ]]; then out=$(mktemp -d /tmp/legi_physics.XXXXXX); fi
 mkdir -p "$out"
 
-# the batch of one setting, unless DIR holds it already; prints the folder of its results
+# what the runs read besides the binary: the models and the scenarios, by content
+sets=(scenarios/paper scenarios/extra scenarios/faults)
+inputs=$(cd "$root" && find models "${sets[@]}" -type f -print0 | sort -z | xargs -0 sha256sum |
+         sha256sum | cut -c1-8)
+
+# the batch of one setting, unless DIR holds it already (the same binary, setting, trial count,
+# models and scenarios); prints the folder of its results
 run_setting() {
   local setting=$1 bin root_dir=$root opt=""
   if [[ $setting == option:* ]]; then
@@ -60,7 +69,7 @@ run_setting() {
   local hash name dir
   hash=$(sha256sum "$bin" | cut -c1-12)
   name=$(printf '%s' "${opt:-model}" | tr -c 'A-Za-z0-9_.=-' '_')
-  dir=$out/$hash-$name-$trials
+  dir=$out/$hash-$inputs-$name-$trials
   if [[ -f $dir/results.json ]]; then
     echo "compare_physics.sh: $setting: reusing $dir" >&2
     echo "$dir"
@@ -68,9 +77,12 @@ run_setting() {
   fi
   rm -rf "$dir" "$dir.root"
   mkdir -p "$dir.root"
-  # copies: a rebuild or an edit of models/ meanwhile must not change the run
+  # copies: a rebuild or an edit of models/ or scenarios/ meanwhile must not change the run
   cp "$bin" "$dir.root/legipulate"
   cp -r "$root/models" "$dir.root/models"
+  mkdir -p "$dir.root/scenarios"
+  local set
+  for set in "${sets[@]}"; do cp -r "$root/$set" "$dir.root/scenarios/"; done
   root_dir=$dir.root
   if [[ $setting == option:* ]]; then
     /usr/bin/python3 - "$dir.root/models/weaver/weaver.xml" "$opt" <<'PY' || return 2
@@ -93,6 +105,8 @@ open(path, "w").write(xml[:m.start()] + opt + xml[m.end():])
 print("compare_physics.sh: the model's " + opt, file=sys.stderr)
 PY
   fi
+  local scenarios=()
+  for set in "${sets[@]}"; do scenarios+=("$dir.root/$set"/*.yaml); done
   echo "compare_physics.sh: $setting: ${#scenarios[@]} scenarios x $trials trials into $dir" >&2
   # a scenario missing its expectation makes the batch exit 1: that is a result too
   local rc=0
@@ -105,7 +119,6 @@ PY
   echo "$dir"
 }
 
-scenarios=("$root"/scenarios/paper/*.yaml "$root"/scenarios/extra/*.yaml "$root"/scenarios/faults/*.yaml)
 dir_a=$(run_setting "$1") || exit 2
 dir_b=$(run_setting "$2") || exit 2
 
@@ -113,6 +126,13 @@ dir_b=$(run_setting "$2") || exit 2
 import json, os, statistics, sys
 
 dir_a, dir_b, name_a, name_b = sys.argv[1:5]
+
+
+def die(why):
+    print("compare_physics.sh: " + why, file=sys.stderr)
+    sys.exit(2)
+
+
 runs = [json.load(open(os.path.join(d, "results.json"))) for d in (dir_a, dir_b)]
 LEGS = ("AL", "AR", "BL", "BR", "CL", "CR")
 
@@ -123,12 +143,15 @@ def legs_of(record):
 
 
 def peak(record, legs):
-    values = [v for joint, v in record["peak_abs_effort"].items() if joint[:2] in legs]
+    # a trial that ended in an error has no efforts
+    values = [v for joint, v in record.get("peak_abs_effort", {}).items() if joint[:2] in legs]
     return max(values) if values else None
 
 
 by = [{(r["scenario"], r["trial"]): r for r in run["trials"]} for run in runs]
 names = [s["name"] for s in runs[0]["scenarios"]]
+if names != [s["name"] for s in runs[1]["scenarios"]]:
+    die("A and B ran different scenarios")
 same_outcomes, worst_mean, worst_trial, worst_stance = True, 0.0, 0.0, 0.0
 phys = [[], []]
 
@@ -148,12 +171,15 @@ for name in names:
     for k in keys:
         ra, rb = by[0][k], by[1].get(k)
         if rb is None:
-            sys.exit("compare_physics.sh: %s trial %d missing in B" % k)
+            die("%s trial %d missing in B" % k)
         for i, r in enumerate((ra, rb)):
             count[i][r["outcome"]] = count[i].get(r["outcome"], 0) + 1
-            phys[i].append(r["cpu_ms"]["physics"])
+            if "cpu_ms" in r:
+                phys[i].append(r["cpu_ms"]["physics"])
         differ += ra["outcome"] != rb["outcome"]
         legs = legs_of(ra)
+        if "error" in (ra["outcome"], rb["outcome"]):
+            continue  # counted above; no efforts to compare
         if legs and legs == legs_of(rb):
             a, b = peak(ra, legs), peak(rb, legs)
             pa.append(a)
@@ -176,6 +202,8 @@ for name in names:
         name, fmt(count[0]), fmt(count[1]), differ, mean(pa), mean(pb), 100 * mean_d,
         100 * max(rel, default=0.0), mean(sa), mean(sb), 100 * stance_d, mean(da), mean(db),
         "" if same else "  <- outcomes differ"))
+if not phys[0] or not phys[1]:
+    die("no trial of A or of B ran to its end")
 speed = statistics.median(phys[0]) / statistics.median(phys[1])
 print("\n(peaks: means over the trials, mA; mean% and supp%: their change; max%: the largest change "
       "of one trial's manipulating-leg peak; drA, drB: mean torso drift, mm)")

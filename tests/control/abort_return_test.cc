@@ -125,10 +125,11 @@ TEST_F(AbortReturn, TheControlCycleAllocatesNothingWithinAPhase) {
   }
   EXPECT_GT(counted, 300);  // the whole motion, not a few cycles
   EXPECT_EQ(allocations, 0);
+  // the counter counts (a call of operator new itself, which a compiler may not leave out)
   const int64_t a0 = test::Allocations();
-  std::vector<int> probe(3);  // the counter counts
+  void* probe = ::operator new(16);
   EXPECT_EQ(test::Allocations() - a0, 1);
-  EXPECT_EQ(probe.size(), 3u);
+  ::operator delete(probe);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
-// Counts the calling program's heap allocations (operator new in every form, replaced in
-// alloc_counter.cc for the test program that links it).
+// Counts the calling program's heap allocations (operator new in its plain, array, aligned and
+// nothrow forms, replaced in alloc_counter.cc for the test program that links it).
 #pragma once
 
 #include <cstdint>

@@ -55,6 +55,12 @@ TEST(FaultTrial, CameraPoseErrorShowsAsATiltedGround) {
   EXPECT_NEAR(r.ground_tilt_deg, std::hypot(2.0, 1.0), 0.5);
   EXPECT_LT(clean.ground_tilt_deg, 0.5);
   EXPECT_FALSE(clean.faults_injected);
+  // without dropped or repeated frames a look renders only its last frame, the one identified
+  // (a look before the push and one after it)
+  for (const TrialRecord* t : {&r, &clean}) {
+    EXPECT_EQ(t->camera_frames, 2);
+    EXPECT_EQ(t->perception_frames, 2);
+  }
 }
 
 TEST(FaultTrial, NoisyLossyLoadReadingsNeitherTripNorHideTheOverload) {

@@ -17,8 +17,8 @@ struct TrialOptions {
   int trial = 0;
   bool seed_given = false;
   uint64_t seed = 0;          // used when seed_given; else scenario seed + trial
-  double settle_s = 1.0;      // second: standing still, perceiving, before anything else
-  double perceive_s = 0.5;    // second: more frames once settled; the last one is acted on
+  double settle_s = 1.0;      // second: standing still, the camera off, before anything else
+  double perceive_s = 0.5;    // second: a look, the camera on; its last frame is acted on
   double observe_s = 1.0;     // second: standing after the manipulation, before scoring
   double max_motion_s = 40;   // second: a manipulation still running then is an error
   double walk_settle_s = 0.5; // second: standing after a walk, before it is measured
