@@ -92,8 +92,7 @@ install(DIRECTORY tools/ DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate/tools
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate)
 
 # A Debian package of the installed files (cd build && cpack -G DEB): the shared libraries'
-# packages found by dpkg-shlibdeps, ffmpeg (videos), libosmesa6 and python3-matplotlib (figures)
-# beside them
+# packages found by dpkg-shlibdeps, ffmpeg (videos) and python3-matplotlib (figures) beside them
 set(CPACK_PACKAGE_NAME legipulate)
 set(CPACK_PACKAGE_VENDOR "legipulate developers")
 set(CPACK_PACKAGE_CONTACT "legipulate developers <legipulate@localhost>")
@@ -101,9 +100,7 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
     "Simulation testbed for obstacle legipulation with a hexapod robot (MuJoCo, OSMesa, PCL)")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-# libosmesa6 beside them: the program loads OSMesa when it first renders (src/sensor), so
-# dpkg-shlibdeps does not see it
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "ffmpeg, libosmesa6")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "ffmpeg")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-matplotlib")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

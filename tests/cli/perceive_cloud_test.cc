@@ -1,8 +1,8 @@
 // `legipulate perceive --cloud` on the real capture of bottles on carpet, as a user runs it: it
 // still finds the bleach bottle it found before it was made fast, the obvious PCL program
 // (bench/perception/pcl_pipeline, when the benchmarks are built) finds the same, --repeat adds
-// warm times of the same detection, and the program loads neither PCL's io libraries nor OSMesa
-// for it.
+// warm times of the same detection, and the program does not load PCL's io libraries (VTK,
+// Boost, OpenNI) for it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -100,22 +100,12 @@ TEST(PerceiveCloud, RepeatAddsWarmTimesOfTheSameDetection) {
 }
 
 // LD_DEBUG=files: the dynamic loader names every library it loads, at start or by dlopen
-TEST(PerceiveCloud, LoadsNeitherPclIoNorOsMesa) {
+TEST(PerceiveCloud, DoesNotLoadPclIo) {
   Result cloud = Legipulate("perceive --cloud " + Capture() + kPlacement, "LD_DEBUG=files");
   ASSERT_EQ(cloud.code, 0) << cloud.output;
   ASSERT_NE(cloud.output.find("file=libmujoco"), std::string::npos) << "LD_DEBUG said nothing";
   EXPECT_EQ(cloud.output.find("libpcl_io"), std::string::npos);
   EXPECT_EQ(cloud.output.find("libvtk"), std::string::npos);
-  EXPECT_EQ(cloud.output.find("libOSMesa"), std::string::npos);
-  EXPECT_EQ(cloud.output.find("libLLVM"), std::string::npos);
-  // a command that renders loads OSMesa when it makes its GL context
-  const std::string dir = TempDir("renders");
-  Result scenario = Legipulate("perceive --scenario " +
-                                   legi::test::Source("scenarios/paper/object2_carpet.yaml") +
-                                   " --out " + dir + "/p.json",
-                               "LD_DEBUG=files");
-  ASSERT_EQ(scenario.code, 0) << scenario.output.substr(0, 2000);
-  EXPECT_NE(scenario.output.find("libOSMesa"), std::string::npos);
 }
 
 #ifdef LEGI_PCL_PIPELINE

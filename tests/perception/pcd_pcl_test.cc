@@ -52,8 +52,7 @@ void ExpectReadAsPclReadsIt(const std::string& file) {
 }
 
 TEST(PcdAgainstPcl, RealCapturesReadAsPclReadsThem) {
-  for (const char* f :
-       {"milk_cartoon_all_small_clorox.pcd", "table_scene_mug_stereo_textured.pcd"}) {
+  for (const char* f : {"milk_cartoon_all_small_clorox.pcd", "table_scene_mug_stereo_textured.pcd"}) {
     ExpectReadAsPclReadsIt<pcl::PointXYZ>(test::RealCapture(f));
   }
 }

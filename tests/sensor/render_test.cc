@@ -4,7 +4,6 @@
 #include "legi/sensor/depth_renderer.h"
 
 #include <GL/gl.h>
-#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -211,10 +210,7 @@ TEST(Render, GlInfoIsRecorded) {
 
 TEST(Render, GlErrorsAreReported) {
   OsMesaContext gl(16, 16);
-  // the first context loaded OSMesa, its GL functions global as if the program linked it
-  auto enable = reinterpret_cast<void (*)(GLenum)>(dlsym(RTLD_DEFAULT, "glEnable"));
-  ASSERT_NE(enable, nullptr);
-  enable(0x7fff);  // no such capability: GL_INVALID_ENUM
+  glEnable(0x7fff);  // no such capability: GL_INVALID_ENUM
   EXPECT_THROW(CheckGlErrors("a test"), RunError);
   EXPECT_NO_THROW(CheckGlErrors("a test"));  // reading the error cleared it
 }
