@@ -38,8 +38,12 @@ void ControlLoop::Step() {
   max_tilt_deg_ = std::max(max_tilt_deg_, sim_.Torso().tilt_deg);
 }
 
+int ControlLoop::StandSteps(double seconds) const {
+  return static_cast<int>(std::lround(seconds / sim_.timestep()));
+}
+
 void ControlLoop::Stand(double seconds) {
-  const int steps = static_cast<int>(std::lround(seconds / sim_.timestep()));
+  const int steps = StandSteps(seconds);
   for (int i = 0; i < steps; ++i) {
     if (i % bus_steps_ == 0) {
       CpuScope cpu(&physics_cpu_ms_);

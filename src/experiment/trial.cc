@@ -702,8 +702,8 @@ void TrialRun::Settle() {
 void TrialRun::StandLooking() {
   perception_.Forget();
   perception_.looking = true;
-  const auto steps = std::lround(o_.perceive_s / sim_.timestep());  // as ControlLoop::Stand
-  perception_.look_last_step_s = sim_.time() + static_cast<double>(steps - 1) * sim_.timestep();
+  const int steps = loop_.StandSteps(o_.perceive_s);
+  perception_.look_last_step_s = sim_.time() + (steps - 1) * sim_.timestep();
   loop_.Stand(o_.perceive_s);
   perception_.looking = false;
 }

@@ -85,24 +85,29 @@ bool DepthCamera::Due(double t_s) const {
   return t_s * params_.rate_hz + kTickEps >= static_cast<double>(next_tick_);
 }
 
+int64_t DepthCamera::TickAt(double t_s) const {
+  return static_cast<int64_t>(std::floor(t_s * params_.rate_hz + kTickEps));
+}
+
+bool DepthCamera::TakeDue(double t_s) {
+  if (!Due(t_s)) return false;
+  next_tick_ = TickAt(t_s) + 1;
+  return true;
+}
+
 bool DepthCamera::NextDueBy(double t_s, double until_s) const {
-  const double next = std::floor(t_s * params_.rate_hz + kTickEps) + 1;
-  return until_s * params_.rate_hz + kTickEps >= next;
+  return until_s * params_.rate_hz + kTickEps >= static_cast<double>(TickAt(t_s) + 1);
 }
 
 bool DepthCamera::SkipDue(double t_s) {
   if (frame_faults()) throw RunError("depth camera: a frame is skipped only without frame faults");
-  if (!Due(t_s)) return false;
-  next_tick_ = static_cast<int64_t>(std::floor(t_s * params_.rate_hz + kTickEps)) + 1;
+  if (!TakeDue(t_s)) return false;
   ++skipped_;
   return true;
 }
 
 std::optional<DepthImage> DepthCamera::MaybeCapture(sim::Simulation& sim) {
-  const double t = sim.time();
-  if (!Due(t)) return std::nullopt;
-  // the next frame after this one on the k / rate grid (skipped ticks are not caught up)
-  next_tick_ = static_cast<int64_t>(std::floor(t * params_.rate_hz + kTickEps)) + 1;
+  if (!TakeDue(sim.time())) return std::nullopt;
   // the faults draw for every due frame, in order, whether or not they strike
   const double u_drop = fault_rng_.Uniform(0.0, 1.0), u_stale = fault_rng_.Uniform(0.0, 1.0);
   if (u_drop < faults_.drop_fraction) {
@@ -131,8 +136,7 @@ DepthImage DepthCamera::Capture(const mjModel* m, mjData* d) {
   // every frame its own stream, that of its tick: frame k's noise depends neither on earlier
   // frames' content nor on which of them were captured
   CpuScope cpu(&noise_cpu_ms_);
-  const auto tick = static_cast<int64_t>(std::floor(d->time * params_.rate_hz + kTickEps));
-  Rng rng(Rng::Mix(seed_, static_cast<uint64_t>(std::max<int64_t>(tick, 0))));
+  Rng rng(Rng::Mix(seed_, static_cast<uint64_t>(std::max<int64_t>(TickAt(d->time), 0))));
   ApplyD435Noise(params_.noise, rng, &image);
   if (faults_.extra_noise_m > 0) {
     for (float& z : image.depth_m) {

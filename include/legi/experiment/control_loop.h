@@ -65,6 +65,8 @@ class ControlLoop {
   // stand for `seconds`: a bus cycle every bus period (the first at once), the servos holding
   // the goals they have
   void Stand(double seconds);
+  // the physics steps Stand(seconds) runs
+  int StandSteps(double seconds) const;
   // run the controller to its end (ctl.done()); throws legi::RunError after max_s seconds
   void Manipulate(control::ManipulationController& ctl, double max_s);
   // walk to the controller's end (ctl.done()); throws legi::RunError after max_s seconds

@@ -77,6 +77,10 @@ class DepthCamera {
   uint64_t seed_ = 0;
   int64_t frames_ = 0;
   int64_t next_tick_ = 0;  // index of the next due frame: due at next_tick_ / rate_hz
+  // the tick of the frame grid at or before t_s (frames at k / rate_hz)
+  int64_t TickAt(double t_s) const;
+  // when a frame is due at t_s, the clock moves past it (skipped ticks are not caught up)
+  bool TakeDue(double t_s);
   std::vector<uint8_t> rgb_;
   scenario::CameraFaults faults_;
   Eigen::Isometry3d calibration_error_ = Eigen::Isometry3d::Identity();  // true from calibrated
