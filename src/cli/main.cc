@@ -21,6 +21,7 @@
 #include "legi/experiment/perceive.h"
 #include "legi/experiment/trial.h"
 #include "legi/perception/perceive.h"
+#include "legi/scenario/fields.h"
 
 namespace {
 
@@ -239,7 +240,25 @@ legi::scenario::Scenario FromRecord(const std::string& record, legi::experiment:
     }
   }
   const std::string file = p->value("scenario_file", record);
-  return legi::scenario::ParseScenario((*p)["scenario_text"].get<std::string>(), file);
+  legi::scenario::Scenario s =
+      legi::scenario::ParseScenario((*p)["scenario_text"].get<std::string>(), file);
+  // the same text, read by a build whose defaults differ, is another scenario
+  if (p->contains("scenario")) {
+    const nlohmann::json diff = nlohmann::json::diff((*p)["scenario"], legi::scenario::EffectiveScenario(s));
+    if (!diff.empty()) {
+      const std::string at = diff[0].value("path", "");
+      const nlohmann::json::json_pointer ptr(at);
+      const nlohmann::json& then = (*p)["scenario"];
+      const std::string was = then.contains(ptr) ? then[ptr].dump() : "absent";
+      const std::string now = diff[0].contains("value") ? diff[0]["value"].dump() : "absent";
+      std::string key = at.substr(1);
+      std::replace(key.begin(), key.end(), '/', '.');
+      throw legi::InputError(record, "provenance.scenario." + key,
+                             "this build reads the scenario otherwise (" + was + " then, " + now +
+                                 " now): it would not run the same trial");
+    }
+  }
+  return s;
 }
 
 int Run(const std::string& file, const std::string& from, int trial, bool seed_given,

@@ -58,6 +58,73 @@ nlohmann::json BeliefJson(const scenario::ServoConfig& c) {
 
 }  // namespace internal
 
+namespace {
+using nlohmann::json;
+
+// each object by name: x and y in metres, yaw in radians
+json NamedPoses(const std::vector<std::string>& names,
+                const std::vector<std::array<double, 3>>& poses) {
+  json a = json::array();
+  for (size_t i = 0; i < poses.size(); ++i) {
+    a.push_back({{"name", i < names.size() ? names[i] : ""},
+                 {"x_m", poses[i][0]},
+                 {"y_m", poses[i][1]},
+                 {"yaw_rad", poses[i][2]}});
+  }
+  return a;
+}
+
+json WalkJson(const TrialRecord::Walk& w) {
+  return {{"gait", w.gait},
+          {"commanded_m", w.commanded_m},
+          {"distance_m", w.distance_m},
+          {"lateral_drift_m", w.lateral_drift_m},
+          {"heading_drift_deg", w.heading_drift_deg},
+          {"max_tilt_deg", w.max_tilt_deg},
+          {"obstacle_contact", w.obstacle_contact},
+          {"contact_object", w.contact_object},
+          {"contact_robot_body", w.contact_robot_body},
+          {"contact_time_s", w.contact_time_s},
+          {"peak_abs_effort_max", w.peak_abs_effort_max},
+          {"stopped_reason", w.stopped_reason},
+          {"duration_s", w.duration_s},
+          {"positive_work_j", w.positive_work_j},
+          {"cost_of_transport", w.cost_of_transport},
+          {"lane_m", w.lane_m},
+          {"max_lane_offset_m", w.max_lane_offset_m},
+          {"goal_error_m", w.goal_error_m},
+          {"in_lane", w.in_lane},
+          {"reached_goal", w.reached_goal}};
+}
+
+json GuardJson(const std::vector<TrialRecord::GuardEvent>& events) {
+  json guard = json::array();
+  for (const auto& g : events) {
+    guard.push_back(
+        {{"phase", g.phase}, {"time_s", g.time_s}, {"joint", g.joint}, {"effort", g.effort}});
+  }
+  return guard;
+}
+
+json FaultsJson(const TrialRecord& r) {
+  json aborts = json::array();
+  for (const auto& a : r.fault_aborts) {
+    aborts.push_back(
+        {{"attempt", a.attempt}, {"time_s", a.time_s}, {"joint", a.joint}, {"reason", a.reason}});
+  }
+  const bool shut = !r.injected_shutdown_joint.empty();
+  return {{"injected", r.faults_injected},
+          {"frames_dropped", r.frames_dropped},
+          {"frames_stale", r.frames_stale},
+          {"status_dropouts", r.status_dropouts},
+          {"injected_shutdown_joint", shut ? json(r.injected_shutdown_joint) : json(nullptr)},
+          {"injected_shutdown_time_s", shut ? json(r.injected_shutdown_time_s) : json(nullptr)},
+          {"aborts", aborts},
+          {"ground_tilt_deg", r.ground_tilt_deg}};
+}
+
+}  // namespace
+
 nlohmann::json TrialRecord::ToJson() const {
   using nlohmann::json;
   auto vec = [](const std::array<double, 3>& p) { return json::array({p[0], p[1], p[2]}); };
@@ -75,17 +142,8 @@ nlohmann::json TrialRecord::ToJson() const {
   j["key_point_m"] = has_key_point ? vec(key_point_m) : json(nullptr);
   j["key_point_truth_m"] = has_key_point ? vec(key_point_truth_m) : json(nullptr);
   j["key_point_error_m"] = has_key_point ? json(key_point_error_m) : json(nullptr);
-  // each object by name: x and y in metres, yaw in radians
-  auto named = [&](const std::vector<std::array<double, 3>>& v) {
-    json a = json::array();
-    for (size_t i = 0; i < v.size(); ++i) {
-      a.push_back({{"name", i < object_names.size() ? object_names[i] : ""},
-                   {"x_m", v[i][0]}, {"y_m", v[i][1]}, {"yaw_rad", v[i][2]}});
-    }
-    return a;
-  };
-  j["objects_start"] = named(object_start_m);
-  j["objects_final"] = named(object_final_m);
+  j["objects_start"] = NamedPoses(object_names, object_start_m);
+  j["objects_final"] = NamedPoses(object_names, object_final_m);
   j["corridor"] = {{"x_min_m", corridor.x_min_m}, {"x_max_m", corridor.x_max_m},
                    {"half_width_m", corridor.half_width_m}};
   j["tip_rms_error_m"] = has_tip_error ? json(tip_rms_error_m) : json(nullptr);
@@ -116,52 +174,15 @@ nlohmann::json TrialRecord::ToJson() const {
   j["wall_time_s"] = wall_time_s;
   j["cpu_ms"] = cpu_ms;
   if (!video.is_null()) j["video"] = video;
-  if (walk.walked) {
-    j["walk"] = {{"gait", walk.gait}, {"commanded_m", walk.commanded_m},
-                 {"distance_m", walk.distance_m}, {"lateral_drift_m", walk.lateral_drift_m},
-                 {"heading_drift_deg", walk.heading_drift_deg},
-                 {"max_tilt_deg", walk.max_tilt_deg},
-                 {"obstacle_contact", walk.obstacle_contact},
-                 {"contact_object", walk.contact_object},
-                 {"contact_robot_body", walk.contact_robot_body},
-                 {"contact_time_s", walk.contact_time_s},
-                 {"peak_abs_effort_max", walk.peak_abs_effort_max},
-                 {"stopped_reason", walk.stopped_reason}, {"duration_s", walk.duration_s},
-                 {"positive_work_j", walk.positive_work_j},
-                 {"cost_of_transport", walk.cost_of_transport}, {"lane_m", walk.lane_m},
-                 {"max_lane_offset_m", walk.max_lane_offset_m},
-                 {"goal_error_m", walk.goal_error_m}, {"in_lane", walk.in_lane},
-                 {"reached_goal", walk.reached_goal}};
-  } else {
-    j["walk"] = nullptr;
-  }
+  j["walk"] = walk.walked ? WalkJson(walk) : json(nullptr);
   j["paper_path_clear"] = paper_path_clear;
   j["model"] = model.is_null() ? json::object() : model;
   j["provenance"] = provenance;
   j["plant"] = plant;
   j["controller_belief"] = controller_belief;
   j["warnings"] = warnings;
-  json aborts = json::array();
-  for (const auto& a : fault_aborts) {
-    aborts.push_back({{"attempt", a.attempt}, {"time_s", a.time_s}, {"joint", a.joint},
-                      {"reason", a.reason}});
-  }
-  json guard = json::array();
-  for (const auto& g : guard_events) {
-    guard.push_back({{"phase", g.phase}, {"time_s", g.time_s}, {"joint", g.joint},
-                     {"effort", g.effort}});
-  }
-  j["guard_events"] = guard;
-  j["faults"] = {{"injected", faults_injected},
-                 {"frames_dropped", frames_dropped},
-                 {"frames_stale", frames_stale},
-                 {"status_dropouts", status_dropouts},
-                 {"injected_shutdown_joint", injected_shutdown_joint.empty()
-                                                 ? json(nullptr) : json(injected_shutdown_joint)},
-                 {"injected_shutdown_time_s", injected_shutdown_joint.empty()
-                                                  ? json(nullptr) : json(injected_shutdown_time_s)},
-                 {"aborts", aborts},
-                 {"ground_tilt_deg", ground_tilt_deg}};
+  j["guard_events"] = GuardJson(guard_events);
+  j["faults"] = FaultsJson(*this);
   return j;
 }
 

@@ -1,5 +1,10 @@
 // The scorer's rule: a trial's outcome from what the physics did (docs/outcomes.md).
+#include <cmath>
+#include <cstdio>
+
 #include "legi/experiment/trial.h"
+#include "rules.h"
+#include "scoring.h"
 
 namespace legi::experiment {
 
@@ -18,4 +23,64 @@ scenario::Outcome Score(const ScoreInput& in) {
   return in.manipulated ? Outcome::kCleared : Outcome::kBlocked;
 }
 
+namespace internal {
+
+// world pose -> body frame of a torso pose
+std::array<double, 3> ToBody(const std::array<double, 3>& w, const sim::TorsoPose& t) {
+  double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
+  double dx = w[0] - t.position.x(), dy = w[1] - t.position.y();
+  double yaw = std::remainder(w[2] - t.yaw_rad, 2 * M_PI);
+  return {c * dx + s * dy, -s * dx + c * dy, yaw};
+}
+
+// the true key points of an object, as a perfect perception would report them (scorer only)
+std::array<Eigen::Vector3d, 5> TrueKeyPoints(const scenario::Object& o,
+                                             const std::array<double, 3>& pose_body,
+                                             double ground_z) {
+  perception::Box box;
+  box.center_m = Eigen::Vector3d(pose_body[0], pose_body[1], ground_z + o.Height() / 2);
+  // the box's x axis is the one nearest body x (perception's convention)
+  double yaw = std::remainder(pose_body[2], M_PI / 2);
+  bool swapped = std::abs(std::remainder(pose_body[2] - yaw, M_PI)) > 1e-6;
+  double dx = 2 * o.HalfX(), dy = 2 * o.HalfY();
+  if (swapped) std::swap(dx, dy);
+  box.size_m = Eigen::Vector3d(dx, dy, o.Height());
+  box.yaw_rad = yaw;
+  return perception::KeyPoints(box);
+}
+
+std::string BlockedWhy(const TrialRecord& r, int in_path, const std::string& in_path_name) {
+  char text[256];
+  const TrialRecord::Walk& w = r.walk;
+  if (w.walked && w.obstacle_contact) {
+    std::snprintf(text, sizeof text, "the walk touched '%s' with %s at %.1f s",
+                  w.contact_object.c_str(), w.contact_robot_body.c_str(), w.contact_time_s);
+    return text;
+  }
+  if (in_path >= 0) {
+    const auto& at = r.object_final_m[in_path];
+    std::snprintf(text, sizeof text,
+                  "'%s' is still in the path corridor, at (%.2f, %.2f) m, after %d attempt(s)",
+                  in_path_name.c_str(), at[0], at[1], r.attempts);
+    return text;
+  }
+  if (w.walked && w.stopped_reason != "completed") {
+    std::snprintf(text, sizeof text, "the walk stopped (%s) after %.2f m of %.2f m",
+                  w.stopped_reason.c_str(), w.distance_m, w.commanded_m);
+    return text;
+  }
+  if (w.walked && !w.in_lane) {
+    std::snprintf(text, sizeof text, "the walk left its lane: the torso %.3f m off the line ahead "
+                  "(lane %.3f m)", w.max_lane_offset_m, w.lane_m);
+    return text;
+  }
+  if (w.walked && !w.reached_goal) {
+    std::snprintf(text, sizeof text, "the walk ended %.3f m from its goal (at most %.2f m)",
+                  w.goal_error_m, kWalkGoalToleranceM);
+    return text;
+  }
+  return "the obstacle left the path without the robot acting on it";
+}
+
+}  // namespace internal
 }  // namespace legi::experiment

@@ -4,10 +4,7 @@
 #include <cmath>
 
 #include "legi/common/cpu_clock.h"
-#include "legi/common/did_you_mean.h"
 #include "legi/common/error.h"
-#include "legi/common/paths.h"
-#include "legi/common/provenance.h"
 #include "legi/control/stance.h"
 #include "legi/control/manipulation.h"
 #include "legi/control/walk.h"
@@ -25,6 +22,8 @@
 #include "observers/walk_watch.h"
 #include "record_json.h"
 #include "rules.h"
+#include "scoring.h"
+#include "trial_setup.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -38,157 +37,9 @@ namespace legi::experiment {
 using namespace internal;  // the module's private pieces: observers, record JSON, rules
 namespace {
 
-
 double Horizontal(const Eigen::Vector3d& d) { return std::hypot(d.x(), d.y()); }
 
-control::WalkParams WalkParamsOf(const scenario::Scenario& s) {
-  control::WalkParams p;
-  static_cast<scenario::WalkSpec&>(p) = s.walk;
-  // the walking legs are watched as the supporting legs of a manipulation are
-  return p;
-}
-
-// a stride or a step the legs cannot make is bad input, found before the trial runs
-void CheckWalk(const scenario::Scenario& s, const control::StanceController& stance) {
-  try {
-    control::WalkController check(stance, WalkParamsOf(s));
-  } catch (const std::invalid_argument& e) {
-    throw InputError(s.file, "walk", e.what());
-  }
-}
-
-// the robot's URDF, beside its MJCF
-std::string UrdfOf(const sim::ModelFiles& f) {
-  return (std::filesystem::path(f.mjcf).parent_path() / "weaver.urdf").string();
-}
-
-// world pose -> body frame of a torso pose
-std::array<double, 3> ToBody(const std::array<double, 3>& w, const sim::TorsoPose& t) {
-  double c = std::cos(t.yaw_rad), s = std::sin(t.yaw_rad);
-  double dx = w[0] - t.position.x(), dy = w[1] - t.position.y();
-  double yaw = std::remainder(w[2] - t.yaw_rad, 2 * M_PI);
-  return {c * dx + s * dy, -s * dx + c * dy, yaw};
-}
-
-TrialSeeds SeedsOf(const scenario::Scenario& s, const TrialOptions& o) {
-  return {o.seed_given ? o.seed : s.seed + static_cast<uint64_t>(o.trial)};
-}
-
-sim::WorldSpec TrialWorld(const scenario::Scenario& s, const TrialSeeds& seeds,
-                          const sim::ModelFiles& f) {
-  Rng rng(seeds.world());
-  return sim::BuildWorld(s, f, rng);
-}
-
-}  // namespace
-
-nlohmann::json BuildProvenance() {
-  return {{"version", Version()},
-          {"git_commit", GitCommit()},
-          {"git_dirty", GitDirty()},
-          {"compiler", Compiler()},
-          {"build_type", BuildType()}};
-}
-
-namespace {
-// the behaviours file a trial with these options reads
-std::string BehavioursFile(const TrialOptions& o) {
-  return o.behaviours.empty() ? ProjectPath("models/behaviours.yaml") : o.behaviours;
-}
-}  // namespace
-
-std::map<std::string, std::string> TrialModelFiles(const TrialOptions& o) {
-  return {{"mjcf", o.files.mjcf},
-          {"urdf", UrdfOf(o.files)},
-          {"servos", o.files.servos},
-          {"surfaces", o.files.surfaces},
-          {"behaviours", BehavioursFile(o)}};
-}
-
-namespace {
-
-nlohmann::json Provenance(const scenario::Scenario& s, const TrialOptions& o) {
-  nlohmann::json p = BuildProvenance();
-  p["scenario_file"] = s.file;
-  p["scenario_sha256"] = Sha256OfText(s.text);
-  p["scenario_text"] = s.text;
-  nlohmann::json models = nlohmann::json::object();
-  for (const auto& [role, path] : TrialModelFiles(o)) {
-    models[role] = {{"file", path}, {"sha256", Sha256OfFile(path)}};
-  }
-  p["models"] = models;
-  return p;
-}
-
-// The scenario's behaviour from the behaviours file. Throws legi::InputError naming the
-// scenario's key, the known behaviours and the file it read (its full path, as every model
-// file's error does: it tells which checkout's models/ were read).
-scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o) {
-  const std::string behaviours_file = BehavioursFile(o);
-  auto behaviours = scenario::LoadBehaviours(behaviours_file, s.model);
-  auto bit = behaviours.find(s.behaviour);
-  if (bit == behaviours.end()) {
-    std::string known;
-    std::vector<std::string> names;
-    for (const auto& kv : behaviours) {
-      known += (known.empty() ? "" : ", ") + kv.first;
-      names.push_back(kv.first);
-    }
-    const std::string nearest = NearestName(s.behaviour, names);
-    throw InputError(s.file, "behaviour",
-                     "'" + s.behaviour + "' is not in " + behaviours_file +
-                         (nearest.empty() ? "" : " (did you mean " + nearest + "?)") +
-                         " (known: " + known + ")");
-  }
-  return bit->second;
-}
-
-}  // namespace
-
-void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
-  TrialBehaviour(s, o);
-  sim::WorldSpec world = TrialWorld(s, SeedsOf(s, o), o.files);
-  sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos, s.model));
-  sim::CheckPlacement(s, sim);
-  if (s.walk.enabled) {
-    const auto kin = kinematics::RobotKinematics::FromUrdf(UrdfOf(o.files));
-    JointArray q;
-    for (int k = 0; k < kJoints; ++k) q[k] = sim.stance()[k];
-    CheckWalk(s, control::StanceController(kin, q));
-  }
-}
-
-namespace {
-
-// the true key points of an object, as a perfect perception would report them (scorer only)
-std::array<Eigen::Vector3d, 5> TrueKeyPoints(const scenario::Object& o,
-                                             const std::array<double, 3>& pose_body,
-                                             double ground_z) {
-  perception::Box box;
-  box.center_m = Eigen::Vector3d(pose_body[0], pose_body[1], ground_z + o.Height() / 2);
-  // the box's x axis is the one nearest body x (perception's convention)
-  double yaw = std::remainder(pose_body[2], M_PI / 2);
-  bool swapped = std::abs(std::remainder(pose_body[2] - yaw, M_PI)) > 1e-6;
-  double dx = 2 * o.HalfX(), dy = 2 * o.HalfY();
-  if (swapped) std::swap(dx, dy);
-  box.size_m = Eigen::Vector3d(dx, dy, o.Height());
-  box.yaw_rad = yaw;
-  return perception::KeyPoints(box);
-}
-
-
 // --- the trial, in phases --------------------------------------------------------------------
-
-// checks the objects' placement, resets the simulation to its stance keyframe and returns the
-// stance joint angles
-JointArray AtStance(const scenario::Scenario& s, const TrialSeeds& seeds, sim::Simulation& sim) {
-  sim::CheckPlacement(s, sim);
-  sim.BuildPlant(s.randomize.plant, seeds.plant());
-  sim.Reset(seeds.servos());
-  JointArray q;
-  for (int k = 0; k < kJoints; ++k) q[k] = sim.stance()[k];
-  return q;
-}
 
 class TrialRun {
  public:
@@ -209,8 +60,6 @@ class TrialRun {
   void Walk();
   void EnsureLog();  // run --log: the time series, from the first manipulation or walk on
   void Finish();
-  // why a trial ended `blocked`, for its note: the scorer's rule that decided it
-  std::string BlockedWhy();
   // the outcome from the physics now: after the first attempt (final false) and at the end;
   // poses gets every object's pose, body frame at start; at the end, in_path_at_end_ the
   // obstacle left in the path corridor
@@ -517,38 +366,6 @@ void TrialRun::Walk() {
   w.cost_of_transport = w.distance_m > 0 ? w.positive_work_j / (mass * g * w.distance_m) : 0;
 }
 
-std::string TrialRun::BlockedWhy() {
-  char text[256];
-  const TrialRecord::Walk& w = r_.walk;
-  if (w.walked && w.obstacle_contact) {
-    std::snprintf(text, sizeof text, "the walk touched '%s' with %s at %.1f s",
-                  w.contact_object.c_str(), w.contact_robot_body.c_str(), w.contact_time_s);
-    return text;
-  }
-  if (in_path_at_end_ >= 0) {
-    const auto& at = r_.object_final_m[in_path_at_end_];
-    std::snprintf(text, sizeof text,
-                  "'%s' is still in the path corridor, at (%.2f, %.2f) m, after %d attempt(s)",
-                  world_.objects[in_path_at_end_].spec.name.c_str(), at[0], at[1], r_.attempts);
-    return text;
-  }
-  if (w.walked && w.stopped_reason != "completed") {
-    std::snprintf(text, sizeof text, "the walk stopped (%s) after %.2f m of %.2f m",
-                  w.stopped_reason.c_str(), w.distance_m, w.commanded_m);
-    return text;
-  }
-  if (w.walked && !w.in_lane) {
-    std::snprintf(text, sizeof text, "the walk left its lane: the torso %.3f m off the line ahead "
-                  "(lane %.3f m)", w.max_lane_offset_m, w.lane_m);
-    return text;
-  }
-  if (w.walked && !w.reached_goal) {
-    std::snprintf(text, sizeof text, "the walk ended %.3f m from its goal (at most %.2f m)",
-                  w.goal_error_m, kWalkGoalToleranceM);
-    return text;
-  }
-  return "the obstacle left the path without the robot acting on it";
-}
 
 // the final score and what the record says besides it
 void TrialRun::Finish() {
@@ -583,7 +400,10 @@ void TrialRun::Finish() {
               r_.fault_aborts.back().reason + "); the leg did not get back to stance";
   }
   if (!r_.detected && nearest_ >= 0) r_.note = "perception: " + r_.perception_failure;
-  if (r_.outcome == scenario::Outcome::kBlocked && r_.note.empty()) r_.note = BlockedWhy();
+  if (r_.outcome == scenario::Outcome::kBlocked && r_.note.empty()) {
+    r_.note = BlockedWhy(r_, in_path_at_end_,
+                         in_path_at_end_ >= 0 ? world_.objects[in_path_at_end_].spec.name : "");
+  }
   for (const auto& e : loop_.stand_events()) {
     r_.guard_events.push_back({"stand", e.time_s, JointName(e.joint), e.effort});
   }

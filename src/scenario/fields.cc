@@ -4,6 +4,10 @@
 #include <cstdio>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
+#include "legi/common/robot_layout.h"
+
 #include "yaml_reader.h"
 
 namespace legi::scenario {
@@ -186,6 +190,87 @@ void VisitPerception(PerceptionParams& p, FieldVisitor& v) {
   });
 }
 
+namespace {
+void VisitCameraFaults(CameraFaults& c, FieldVisitor& v) {
+  const NumberRule frac = NumberRule().AtLeast(0).Below(1);
+  v.Number("drop_fraction", &c.drop_fraction, frac,
+           {"fraction", "that share of due frames never arrives"});
+  v.Number("stale_fraction", &c.stale_fraction, frac,
+           {"fraction", "that share of frames is the previous frame again, with its stamp (the "
+                        "controller ignores a frame no newer than the last one it used)"});
+  v.Number("extra_noise_mm", &c.extra_noise_m, NumberRule().AtLeast(0).Scale(kMm),
+           {"millimetre", "sigma of Gaussian noise added to every valid depth pixel, on top of "
+                          "the D435's"});
+  v.Section("pose_error", "the camera's true mount against its calibration", [&](FieldVisitor& p) {
+    p.Numbers("position_mm", c.pose_error_m.data(), 3, NumberRule().Scale(kMm), "[x, y, z]",
+              {"millimetre", "the true mount is the calibrated one moved by this, body frame"});
+    p.Numbers("rpy_deg", c.pose_error_rad.data(), 3, NumberRule().Scale(kDeg),
+              "[roll, pitch, yaw]",
+              {"degree", "and turned by R = Rz(yaw) Ry(pitch) Rx(roll): true pose = (R, "
+                         "position) * calibrated pose, in the body frame (the turn is about the "
+                         "body origin). The camera renders from its model mount; the frames "
+                         "carry the calibrated pose, that mount moved back by the error"});
+  });
+}
+
+// every servo a fault may shut down: <leg>_<joint>, or the first manipulating leg's
+std::vector<std::string> ShutdownJoints() {
+  std::vector<std::string> out;
+  std::vector<std::string> legs(kLegNames.begin(), kLegNames.end());
+  legs.push_back("manipulating");
+  for (const auto& leg : legs) {
+    for (const auto& joint : kJointTypeNames) out.push_back(leg + "_" + joint);
+  }
+  return out;
+}
+
+void VisitServoFaults(ServoFaults& f, FieldVisitor& v) {
+  v.Number("effort_noise_counts", &f.effort_noise_counts, NumberRule().AtLeast(0),
+           {"register counts", "sigma of extra Gaussian noise on every effort reading (one count "
+                               "is 4.5 mA)"});
+  v.Number("dropout_fraction", &f.dropout_fraction, NumberRule().AtLeast(0).Below(1),
+           {"fraction", "per servo and 10 ms bus cycle, the status packet is lost (its position "
+                        "and effort readings stay the last ones); a manipulating joint silent "
+                        "for more than 5 cycles abandons the motion"});
+  v.Optional("shutdown", &f.has_shutdown, "a servo that goes limp", [&](FieldVisitor& s) {
+    std::string joint =
+        f.shutdown_leg.empty() ? "" : f.shutdown_leg + "_" + kJointTypeNames[f.shutdown_joint];
+    s.Word("joint", &joint, ShutdownJoints(), true,
+           "`<leg>_<joint>` (leg AR, BR, CR, CL, BL, AL; joint coxa, coxat, femur, tibia, tarsus) "
+           "or `manipulating_<joint>`",
+           {"word", "this servo goes limp (torque off, as an input-voltage error would) and stays "
+                    "off; `manipulating` is the first manipulating leg (AR when both legs work)"});
+    if (!joint.empty()) {
+      const size_t cut = joint.rfind('_');
+      f.shutdown_leg = joint.substr(0, cut);
+      f.shutdown_joint = JointTypeIndex(joint.substr(cut + 1));
+    }
+    s.Number("after_motion_s", &f.shutdown_after_motion_s, NumberRule().AtLeast(0).Required(),
+             {"second", "that long after the first manipulation's motion phase begins (at the "
+                        "first 10 ms bus cycle at or past it)"});
+  });
+}
+
+void VisitPatch(SlipperyPatch& p, FieldVisitor& v) {
+  std::vector<std::string> legs(kLegNames.begin(), kLegNames.end());
+  v.Word("leg", &p.leg, legs, true, "",
+         {"word", "a 2 mm thick square sheet lies under this foot's stance position"});
+  v.Number("friction", &p.friction, NumberRule().Above(0),
+           {"dimensionless", "sliding friction of the feet on the sheet"});
+  v.Number("size_mm", &p.size_m, NumberRule().Above(0).AtMost(1000).Scale(kMm),
+           {"millimetre", "side of the square (a patch under one foot), turned with the robot"});
+}
+}  // namespace
+
+void VisitFaults(FaultParams& f, FieldVisitor& v) {
+  v.Section("camera", "the camera's faults",
+            [&](FieldVisitor& c) { VisitCameraFaults(f.camera, c); });
+  v.Section("servos", "the servos' and the bus's faults",
+            [&](FieldVisitor& s) { VisitServoFaults(f.servos, s); });
+  v.Optional("slippery_patch", &f.slippery_patch.enabled, "a slippery sheet under one foot",
+             [&](FieldVisitor& p) { VisitPatch(f.slippery_patch, p); });
+}
+
 // ---- reading ------------------------------------------------------------------------------
 
 namespace {
@@ -216,7 +301,15 @@ class KeyLister : public FieldVisitor {
   }
   void Bool(const char* key, bool*, const FieldText&) override { keys.push_back(key); }
   void Range(const char* key, double*, double*, const FieldText&) override { keys.push_back(key); }
+  void Numbers(const char* key, double*, int, const NumberRule&, const char*,
+               const FieldText&) override {
+    keys.push_back(key);
+  }
   void Section(const char* key, const char*, const std::function<void(FieldVisitor&)>&) override {
+    keys.push_back(key);
+  }
+  void Optional(const char* key, bool*, const char*,
+                const std::function<void(FieldVisitor&)>&) override {
     keys.push_back(key);
   }
 };
@@ -233,19 +326,24 @@ class Reader : public FieldVisitor {
       if (rule.required) r_.Fail(full, "missing (required)");
       return;
     }
-    const double x = Finite(r_, full, r_.Get<double>(key, "a number"));
-    const std::string unit = std::string(" (") + text.unit + ")";
-    if (rule.lo_open ? !(x > rule.lo) : !(x >= rule.lo)) {
-      if (rule.lo == 0) {
-        r_.Fail(full, (rule.lo_open ? "must be positive, got " : "must not be negative, got ") +
-                          std::to_string(x));
-      }
-      r_.Fail(full, (rule.lo_open ? "must be above " : "must be at least ") + Num(rule.lo) + unit);
+    *value = Checked(full, Finite(r_, full, r_.Get<double>(key, "a number")), rule, text);
+  }
+
+  void Numbers(const char* key, double* values, int count, const NumberRule& rule,
+               const char* names, const FieldText& text) override {
+    const std::string full = Joined(path_, key);
+    if (!r_.Has(key)) {
+      if (rule.required) r_.Fail(full, "missing (required)");
+      return;
     }
-    if (rule.hi_open ? !(x < rule.hi) : !(x <= rule.hi)) {
-      r_.Fail(full, (rule.hi_open ? "must be below " : "must be at most ") + Num(rule.hi) + unit);
+    const std::vector<double> v = legi::scenario::Numbers(r_, r_.Node(key), full);
+    if (static_cast<int>(v.size()) != count) {
+      r_.Fail(full, "expected " + std::string(names) + ", " + std::to_string(count) +
+                        " numbers, got " + std::to_string(v.size()));
     }
-    *value = x * rule.scale;
+    for (int i = 0; i < count; ++i) {
+      values[i] = Checked(full + "[" + std::to_string(i) + "]", v[i], rule, text);
+    }
   }
 
   void Word(const char* key, std::string* value, const std::vector<std::string>& allowed,
@@ -275,7 +373,7 @@ class Reader : public FieldVisitor {
   void Range(const char* key, double* lo, double* hi, const FieldText&) override {
     if (!r_.Has(key)) return;
     const std::string full = Joined(path_, key);
-    const std::vector<double> v = Numbers(r_, r_.Node(key), full);
+    const std::vector<double> v = legi::scenario::Numbers(r_, r_.Node(key), full);
     if (v.size() != 2) r_.Fail(full, "expected [min, max]");
     if (!(v[0] < v[1])) r_.Fail(full, "min must be below max");
     *lo = v[0];
@@ -287,7 +385,31 @@ class Reader : public FieldVisitor {
     if (r_.Has(key)) ReadFields(r_.Node(key), file_, Joined(path_, key), visit);
   }
 
+  void Optional(const char* key, bool* present, const char*,
+                const std::function<void(FieldVisitor&)>& visit) override {
+    if (!r_.Has(key)) return;
+    *present = true;
+    ReadFields(r_.Node(key), file_, Joined(path_, key), visit);
+  }
+
  private:
+  // x (in the file's unit) against the rule; the struct's value
+  double Checked(const std::string& full, double x, const NumberRule& rule,
+                 const FieldText& text) const {
+    const std::string unit = std::string(" (") + text.unit + ")";
+    if (rule.lo_open ? !(x > rule.lo) : !(x >= rule.lo)) {
+      if (rule.lo == 0) {
+        r_.Fail(full, (rule.lo_open ? "must be positive, got " : "must not be negative, got ") +
+                          std::to_string(x));
+      }
+      r_.Fail(full, (rule.lo_open ? "must be above " : "must be at least ") + Num(rule.lo) + unit);
+    }
+    if (rule.hi_open ? !(x < rule.hi) : !(x <= rule.hi)) {
+      r_.Fail(full, (rule.hi_open ? "must be below " : "must be at most ") + Num(rule.hi) + unit);
+    }
+    return x * rule.scale;
+  }
+
   MapReader& r_;
   std::string file_, path_;
 };
@@ -332,6 +454,14 @@ class TableWriter : public FieldVisitor {
   void Range(const char* key, double* lo, double* hi, const FieldText& text) override {
     Row(key, text.unit, "[" + Num(*lo) + ", " + Num(*hi) + "]", "min < max", text.what);
   }
+  void Numbers(const char* key, double* values, int count, const NumberRule& rule,
+               const char* names, const FieldText& text) override {
+    std::string def = "[";
+    for (int i = 0; i < count; ++i) def += (i ? ", " : "") + Num(values[i] / rule.scale);
+    const std::string each = Allowed(rule);
+    Row(key, std::string(names) + " " + text.unit, rule.required ? "required" : def + "]",
+        each == "any finite number" ? "finite" : "each " + each, text.what);
+  }
   void Section(const char* key, const char* what,
                const std::function<void(FieldVisitor&)>& visit) override {
     if (inline_sections_) {
@@ -341,6 +471,11 @@ class TableWriter : public FieldVisitor {
       return;
     }
     Row(key, "mapping", "see below", "see below", what);
+  }
+  void Optional(const char* key, bool*, const char* what,
+                const std::function<void(FieldVisitor&)>& visit) override {
+    // its fields' defaults are a default struct's, whatever `present` says
+    Section(key, what, visit);
   }
   // a section's fields as dotted rows of this table, not a table of their own
   TableWriter(std::string prefix, bool inline_sections)
@@ -355,6 +490,86 @@ class TableWriter : public FieldVisitor {
   std::string prefix_;
   bool inline_sections_ = false;
 };
+
+// ---- the section as it ran --------------------------------------------------------------
+
+// a number in the file's unit, to 12 significant digits: 0.36 m is written 360 (mm), not
+// 359.99999999999994, and reads back to the same double
+double InFileUnit(double value, double scale) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.12g", value / scale);
+  return std::strtod(text, nullptr);
+}
+
+class JsonWriter : public FieldVisitor {
+ public:
+  nlohmann::json out = nlohmann::json::object();
+
+  void Number(const char* key, double* value, const NumberRule& rule, const FieldText&) override {
+    out[key] = InFileUnit(*value, rule.scale);
+  }
+  void Word(const char* key, std::string* value, const std::vector<std::string>&, bool,
+            const char*, const FieldText&) override {
+    out[key] = *value;
+  }
+  void Integer(const char* key, long long* value, long long, long long, const FieldText&) override {
+    out[key] = *value;
+  }
+  void Bool(const char* key, bool* value, const FieldText&) override { out[key] = *value; }
+  void Range(const char* key, double* lo, double* hi, const FieldText&) override {
+    out[key] = {InFileUnit(*lo, 1), InFileUnit(*hi, 1)};
+  }
+  void Numbers(const char* key, double* values, int count, const NumberRule& rule, const char*,
+               const FieldText&) override {
+    nlohmann::json list = nlohmann::json::array();
+    for (int i = 0; i < count; ++i) list.push_back(InFileUnit(values[i], rule.scale));
+    out[key] = list;
+  }
+  void Section(const char* key, const char*,
+               const std::function<void(FieldVisitor&)>& visit) override {
+    JsonWriter inner;
+    visit(inner);
+    out[key] = inner.out;
+  }
+  void Optional(const char* key, bool* present, const char* what,
+                const std::function<void(FieldVisitor&)>& visit) override {
+    if (*present) Section(key, what, visit);
+  }
+};
+
+nlohmann::json Written(const std::function<void(FieldVisitor&)>& visit) {
+  JsonWriter w;
+  visit(w);
+  return w.out;
+}
+
+// a `model:` value (YAML flow text) as JSON: a number, a boolean, a string or a list of them
+nlohmann::json YamlValueJson(const YAML::Node& n) {
+  if (n.IsSequence()) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& item : n) list.push_back(YamlValueJson(item));
+    return list;
+  }
+  const std::string text = n.Scalar();
+  double number = 0;
+  bool flag = false;
+  if (YAML::convert<double>::decode(n, number) && std::isfinite(number)) return number;
+  if (YAML::convert<bool>::decode(n, flag)) return flag;
+  return text;
+}
+
+nlohmann::json ObjectJson(const Object& o) {
+  nlohmann::json size = nlohmann::json::array();
+  for (double v : o.size_m) size.push_back(InFileUnit(v, kMm));
+  return {{"name", o.name},
+          {"shape", ShapeName(o.shape)},
+          {"size_mm", size},
+          {"fixed", o.fixed},
+          {"mass_kg", o.mass_kg},
+          {"position_mm", {InFileUnit(o.x_m, kMm), InFileUnit(o.y_m, kMm)}},
+          {"yaw_deg", InFileUnit(o.yaw_rad, kDeg)},
+          {"lying", o.lying}};
+}
 
 }  // namespace
 
@@ -376,6 +591,34 @@ std::string FieldTable(const std::function<void(FieldVisitor&)>& visit,
          t.rows.str();
 }
 
+nlohmann::json EffectiveScenario(const Scenario& scenario) {
+  Scenario s = scenario;  // the visitors take the fields by pointer
+  nlohmann::json j = {{"name", s.name},
+                      {"description", s.description},
+                      {"seed", s.seed},
+                      {"trials", s.trials},
+                      {"surface", s.surface}};
+  j["robot"] = Written([&](FieldVisitor& v) { VisitRobot(s, v); });
+  j["objects"] = nlohmann::json::array();
+  for (const Object& o : s.objects) j["objects"].push_back(ObjectJson(o));
+  j["randomize"] = Written([&](FieldVisitor& v) { VisitRandomize(s.randomize, v); });
+  j["behaviour"] = s.behaviour;
+  j["leg"] = LegChoiceName(s.leg);
+  j["attempts"] = s.attempts;
+  nlohmann::json threshold = nlohmann::json::object();
+  for (int k = 0; k < kJointsPerLeg; ++k) threshold[kJointTypeNames[k]] = s.overload_threshold[k];
+  j["overload_threshold"] = threshold;
+  j["camera"] = Written([&](FieldVisitor& v) { VisitCamera(s.camera, v); });
+  j["perception"] = Written([&](FieldVisitor& v) { VisitPerception(s.perception, v); });
+  j["faults"] = Written([&](FieldVisitor& v) { VisitFaults(s.faults, v); });
+  if (s.walk.enabled) j["walk"] = Written([&](FieldVisitor& v) { VisitWalk(s.walk, v); });
+  nlohmann::json model = nlohmann::json::object();
+  for (const auto& [key, text] : s.model.values) model[key] = YamlValueJson(YAML::Load(text));
+  j["model"] = model;
+  j["expect"] = Written([&](FieldVisitor& v) { VisitExpect(s.expect, v); });
+  return j;
+}
+
 std::vector<std::pair<std::string, std::string>> DocumentedFieldTables() {
   return {
       {"robot", FieldTable([](FieldVisitor& v) { Scenario s; VisitRobot(s, v); }, "")},
@@ -390,6 +633,7 @@ std::vector<std::pair<std::string, std::string>> DocumentedFieldTables() {
        FieldTable([](FieldVisitor& v) { DepthNoiseParams n; VisitNoise(n, v); }, "")},
       {"perception", FieldTable([](FieldVisitor& v) { PerceptionParams p; VisitPerception(p, v); },
                                 "", true)},
+      {"faults", FieldTable([](FieldVisitor& v) { FaultParams f; VisitFaults(f, v); }, "", true)},
   };
 }
 

@@ -193,6 +193,41 @@ void ReadModelOverrides(MapReader& r, const std::string& path, ModelOverrides* o
 }
 }  // namespace
 
+namespace {
+std::vector<Object> ReadObjects(MapReader& r, const std::string& path) {
+  YAML::Node objs = r.Node("objects");
+  if (!objs.IsSequence()) r.Fail("objects", "expected a list");
+  std::vector<Object> out;
+  std::set<std::string> names;
+  for (size_t i = 0; i < objs.size(); ++i) {
+    std::string key = "objects[" + std::to_string(i) + "]";
+    out.push_back(ReadObject(objs[i], path, key));
+    if (!names.insert(out.back().name).second) {
+      r.Fail(key + ".name", "'" + Shown(out.back().name) + "' is used twice");
+    }
+  }
+  return out;
+}
+
+// `overload_threshold:` one number for every joint, or a mapping joint -> number
+void ReadThreshold(MapReader& r, const std::string& path,
+                   std::array<double, kJointsPerLeg>* threshold) {
+  YAML::Node n = r.Node("overload_threshold");
+  const auto& joints = kJointTypeNames;
+  if (n.IsScalar()) {
+    double v = Positive(r, "overload_threshold", r.As<double>(n, "overload_threshold", "a number"));
+    threshold->fill(v);
+    return;
+  }
+  MapReader rr(n, path, "overload_threshold", joints);
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    std::string key = std::string("overload_threshold.") + joints[j];
+    (*threshold)[j] = Positive(rr, key, rr.Get<double>(joints[j], "a number", (*threshold)[j]));
+  }
+  rr.Finish();
+}
+}  // namespace
+
 Scenario LoadScenario(const std::string& path) { return ParseScenario(ReadTextFile(path), path); }
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
@@ -221,18 +256,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   if (r.Has("robot")) {
     ReadFields(r.Node("robot"), path, "robot", [&](FieldVisitor& v) { VisitRobot(s, v); });
   }
-  if (r.Has("objects")) {
-    YAML::Node objs = r.Node("objects");
-    if (!objs.IsSequence()) r.Fail("objects", "expected a list");
-    std::set<std::string> names;
-    for (size_t i = 0; i < objs.size(); ++i) {
-      std::string key = "objects[" + std::to_string(i) + "]";
-      s.objects.push_back(ReadObject(objs[i], path, key));
-      if (!names.insert(s.objects.back().name).second) {
-        r.Fail(key + ".name", "'" + Shown(s.objects.back().name) + "' is used twice");
-      }
-    }
-  }
+  if (r.Has("objects")) s.objects = ReadObjects(r, path);
   if (r.Has("randomize")) {
     ReadFields(r.Node("randomize"), path, "randomize",
                [&](FieldVisitor& v) { VisitRandomize(s.randomize, v); });
@@ -245,23 +269,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& path) {
   }
   s.attempts = r.Get<int>("attempts", "an integer", s.attempts);
   if (s.attempts < 1 || s.attempts > 10) r.Fail("attempts", "must be within [1, 10]");
-  if (r.Has("overload_threshold")) {
-    // one number for every joint, or a mapping joint -> number
-    YAML::Node n = r.Node("overload_threshold");
-    const auto& joints = kJointTypeNames;
-    if (n.IsScalar()) {
-      double v = Positive(r, "overload_threshold", r.As<double>(n, "overload_threshold", "a number"));
-      s.overload_threshold.fill(v);
-    } else {
-      MapReader rr(n, path, "overload_threshold", joints);
-      for (int j = 0; j < kJointsPerLeg; ++j) {
-        std::string key = std::string("overload_threshold.") + joints[j];
-        s.overload_threshold[j] =
-            Positive(rr, key, rr.Get<double>(joints[j], "a number", s.overload_threshold[j]));
-      }
-      rr.Finish();
-    }
-  }
+  if (r.Has("overload_threshold")) ReadThreshold(r, path, &s.overload_threshold);
   if (r.Has("model")) ReadModelOverrides(r, path, &s.model);
   if (r.Has("camera")) s.camera = ReadCameraParams(r.Node("camera"), path, "camera");
   if (r.Has("perception")) {

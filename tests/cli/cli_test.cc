@@ -721,6 +721,17 @@ TEST(Cli, RunFromARecordReproducesItAndRefusesChangedModels) {
   EXPECT_EQ(c.code, 2) << c.output;
   EXPECT_NE(c.output.find("provenance.models.surfaces.sha256"), std::string::npos) << c.output;
   EXPECT_FALSE(fs::exists(dir + "/c"));
+  // a record whose effective scenario this build would not read from its text (a default
+  // changed since): refused, naming the key
+  json other = ReadJson(dir + "/a/result.json");
+  EXPECT_EQ(other["provenance"]["scenario"]["perception"]["voxel_grid"]["leaf_m"], 0.01);
+  other["provenance"]["scenario"]["perception"]["voxel_grid"]["leaf_m"] = 0.02;
+  std::ofstream(dir + "/other.json") << other.dump();
+  Result e = Legipulate("run --from " + dir + "/other.json --out " + dir + "/e");
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("provenance.scenario.perception.voxel_grid.leaf_m"), std::string::npos)
+      << e.output;
+  EXPECT_FALSE(fs::exists(dir + "/e"));
   // a record without provenance, and --from with a scenario: bad input
   changed.erase("provenance");
   std::ofstream(dir + "/old.json") << changed.dump();

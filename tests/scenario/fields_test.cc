@@ -70,6 +70,39 @@ TEST(Fields, TheReaderEnforcesEachRule) {
   EXPECT_DOUBLE_EQ(s.randomize.position_m, 0.01);
 }
 
+// The effective scenario (the records' provenance.scenario) is the scenario as it ran: every
+// shipped scenario's reads back to the same scenario, and a default left out is written in
+TEST(Fields, TheEffectiveScenarioReadsBackToItself) {
+  const std::vector<std::string> files = ScenarioFiles(test::Source("scenarios"));
+  ASSERT_GT(files.size(), 10u);
+  for (const std::string& file : files) {
+    const Scenario s = LoadScenario(file);
+    const nlohmann::json effective = EffectiveScenario(s);
+    const Scenario again = ParseScenario(effective.dump(), file);  // JSON is YAML
+    EXPECT_EQ(EffectiveScenario(again), effective) << file;
+    ASSERT_EQ(again.objects.size(), s.objects.size()) << file;
+    for (size_t i = 0; i < s.objects.size(); ++i) {
+      EXPECT_DOUBLE_EQ(again.objects[i].x_m, s.objects[i].x_m) << file;
+      EXPECT_DOUBLE_EQ(again.objects[i].size_m.back(), s.objects[i].size_m.back()) << file;
+    }
+    EXPECT_EQ(again.faults.servos.has_shutdown, s.faults.servos.has_shutdown) << file;
+    EXPECT_EQ(again.faults.servos.shutdown_leg, s.faults.servos.shutdown_leg) << file;
+    EXPECT_EQ(again.faults.servos.shutdown_joint, s.faults.servos.shutdown_joint) << file;
+    EXPECT_EQ(again.faults.slippery_patch.enabled, s.faults.slippery_patch.enabled) << file;
+    EXPECT_EQ(again.walk.enabled, s.walk.enabled) << file;
+    EXPECT_DOUBLE_EQ(again.camera.noise.min_depth_m, s.camera.noise.min_depth_m) << file;
+    EXPECT_EQ(again.model.values, s.model.values) << file;
+  }
+  const nlohmann::json e = EffectiveScenario(
+      ParseScenario(std::string(kBase) + "faults: {servos: {shutdown: {joint: AR_femur, "
+                                         "after_motion_s: 1.5}}}\n", "t.yaml"));
+  EXPECT_EQ(e["camera"]["noise"]["subpixel"], DepthNoiseParams().subpixel);
+  EXPECT_FALSE(e.contains("walk"));  // no walk: none written, none read back
+  EXPECT_EQ(e["faults"]["servos"]["shutdown"]["joint"], "AR_femur");
+  EXPECT_FALSE(e["faults"].contains("slippery_patch"));
+  EXPECT_EQ(e["perception"]["voxel_grid"]["leaf_m"], 0.01);  // the paper's 1 cm
+}
+
 // docs/scenario.md's tables of these sections are the ones their declarations make.
 // LEGI_REGENERATE_DOCS=1 rewrites them in place (then review the diff).
 TEST(Fields, TheDocsHoldTheDeclaredTables) {

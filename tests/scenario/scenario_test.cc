@@ -190,7 +190,7 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"unknown fault", "expect:", "faults:\n  gremlins: 3\nexpect:",
             "faults.gremlins: unknown key"},
         Bad{"fault fraction of 1", "expect:", "faults:\n  camera:\n    drop_fraction: 1\nexpect:",
-            "faults.camera.drop_fraction: must be within [0, 1)"},
+            "faults.camera.drop_fraction: must be below 1 (fraction)"},
         Bad{"negative fault noise", "expect:",
             "faults:\n  servos:\n    effort_noise_counts: -2\nexpect:",
             "faults.servos.effort_noise_counts: must not be negative"},

@@ -1,8 +1,11 @@
 // A scenario section's fields, each declared once: its key, its unit, its rule, what it does and
 // its default (the struct's own initialiser). One Visit function per section lists them; the
-// visitors read them from YAML (with the section's checks and messages) and write the section's
-// table of docs/scenario.md (which a test holds the file to).
+// visitors read them from YAML (with the section's checks and messages), write the section's
+// table of docs/scenario.md (which a test holds the file to) and write the section as a trial
+// ran it, every default filled in (EffectiveScenario, the records' provenance).
 #pragma once
+
+#include <nlohmann/json.hpp>
 
 #include <functional>
 #include <limits>
@@ -53,19 +56,32 @@ class FieldVisitor {
   virtual void Bool(const char* key, bool* value, const FieldText& text) = 0;
   // a [min, max] pair of numbers, min below max
   virtual void Range(const char* key, double* lo, double* hi, const FieldText& text) = 0;
+  // a list of `count` numbers (`names` says what each is, "[x, y, z]"), each meeting `rule`
+  virtual void Numbers(const char* key, double* values, int count, const NumberRule& rule,
+                       const char* names, const FieldText& text) = 0;
   // a mapping within the section, its fields listed by `visit`
   virtual void Section(const char* key, const char* what,
                        const std::function<void(FieldVisitor&)>& visit) = 0;
+  // a mapping whose presence is itself a setting (*present: given in the file; an injected
+  // fault, the walk), its fields listed by `visit`
+  virtual void Optional(const char* key, bool* present, const char* what,
+                        const std::function<void(FieldVisitor&)>& visit) = 0;
 };
 
-// The sections whose fields are declared here (objects, overload_threshold, model and faults
-// are still read by hand: scenario.cc, fault_params.cc)
+// The sections whose fields are declared here (the top level's scalars, objects,
+// overload_threshold and model are still read by hand, in scenario.cc)
 void VisitRobot(Scenario& s, FieldVisitor& v);         // robot:
 void VisitRandomize(Randomize& r, FieldVisitor& v);    // randomize: (and randomize.plant:)
 void VisitWalk(WalkSpec& w, FieldVisitor& v);          // walk:
 void VisitExpect(Expect& e, FieldVisitor& v);          // expect:
 void VisitCamera(CameraParams& c, FieldVisitor& v);    // camera: (and camera.noise:)
 void VisitPerception(PerceptionParams& p, FieldVisitor& v);  // perception:
+void VisitFaults(FaultParams& f, FieldVisitor& v);     // faults: (and its sections)
+
+// The scenario as a trial runs it: every key the reader knows, with the file's values and every
+// default filled in, in the file's own keys and units (what provenance.scenario holds). As
+// YAML it reads back to the same scenario: ParseScenario(EffectiveScenario(s).dump()).
+nlohmann::json EffectiveScenario(const Scenario& s);
 
 // The section's table for docs/scenario.md (markdown rows with a header), its keys prefixed
 // with `prefix` ("walk." for walk.step_height_m); defaults from a default-constructed struct.
