@@ -10,10 +10,12 @@ foreach(component COMMON FILTERS SEGMENTATION SEARCH KDTREE OCTREE SAMPLE_CONSEN
 endforeach()
 
 # obstacle identification; PCL stays inside reference_pipeline.cc (.pcd files are read and written
-# without it: pcd_io.cc)
+# without it: pcd_io.cc, pcd_header.cc, lzf.cc)
 add_library(legi_perception STATIC
   cloud.cc
+  lzf.cc
   obstacle_detector.cc
+  pcd_header.cc
   pcd_io.cc
   perceive.cc
   reference_pipeline.cc
