@@ -13,14 +13,18 @@ endforeach()
 # without it: pcd_io.cc, pcd_header.cc, lzf.cc)
 add_library(legi_perception STATIC
   cloud.cc
+  clusters.cc
+  ground_ransac.cc
   lzf.cc
   obstacle_detector.cc
+  passthrough.cc
   pcd_header.cc
   pcd_io.cc
   perceive.cc
   reference_pipeline.cc
   stages.cc
-  synthetic_scene.cc)
+  synthetic_scene.cc
+  voxel_grid.cc)
 target_include_directories(legi_perception PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(legi_perception PRIVATE ${PCL_DEFINITIONS})
