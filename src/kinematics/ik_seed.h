@@ -1,4 +1,5 @@
-// Internal to legi_kinematics (and its bench/tests): the pieces SolveIk is made of.
+// Internal to legi_kinematics (and its bench/tests): the pieces SolveIk is made of (the
+// closed-form ones in closed_form_ik.cc, the descents in numeric_ik.cc).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -31,6 +32,20 @@ bool AnalyticIkSeed(const LegChain& chain, const Eigen::Vector3d& target_positio
 int AnalyticIkSolutions(const LegChain& chain, const Eigen::Vector3d& target_position,
                         const Eigen::Vector3d& direction, std::array<LegVector, 8>* solutions,
                         const Eigen::Vector3d* plane_normal = nullptr);
+
+// SolveIk's closed-form candidates (within the limits) from the seed's frames. For a position
+// alone, those of the first of these tarsus directions that has any: in the leg's plane through
+// the target nearest the seed's, the seed's direction (the nearest in that plane), then along
+// the line from the coxat joint to the target and turned from it by 45 and 90 degrees either
+// way; in the upright plane through the target, along that line and 45 degrees from it. Those
+// of one direction only (the first that has any), so at most 8, held without allocation.
+// direction: unit or null.
+struct Candidates {
+  std::array<LegVector, 8> q;
+  int n = 0;
+};
+Candidates ClosedFormCandidates(const LegChain& chain, const Eigen::Vector3d& target_position,
+                                const Eigen::Vector3d* direction, const LegFrames& seed);
 
 // One SolveIk try from one seed, without restarts: position and direction together, then
 // position alone when the position was not reached that way. direction: unit or null.
