@@ -61,6 +61,85 @@ FittedCurve CurveFor(const Eigen::Vector3d& start, const Segment& seg) {
                               "order 3 with two");
 }
 
+// the grid: curve parameters u and the arc length s at each node (s[0] = 0)
+void ArcLengthGrid(const Bezier& hodograph, std::vector<double>* u, std::vector<double>* s) {
+  u->resize(kGridIntervals + 1);
+  s->assign(kGridIntervals + 1, 0.0);
+  for (int i = 0; i <= kGridIntervals; ++i) (*u)[i] = double(i) / kGridIntervals;
+  for (int i = 0; i < kGridIntervals; ++i) {
+    (*s)[i + 1] = (*s)[i] + ArcLength(hodograph, (*u)[i], (*u)[i + 1]);
+  }
+}
+
+// The progress variable's speed cap at each node and its tangential acceleration. The
+// orientation moves with the fraction travelled, so its limits cap the tip's progress too.
+struct ProgressLimits {
+  double a_cap = 0;
+  std::vector<double> v_lim;
+};
+
+// a segment that only turns: progress is the turned angle
+ProgressLimits TurnLimits(const MotionLimits& limits) {
+  ProgressLimits p;
+  p.a_cap = limits.alpha_max_radps2;
+  p.v_lim.assign(kGridIntervals + 1, limits.w_max_radps);
+  return p;
+}
+
+// a segment along a curve: progress is the arc length, and the centripetal part v^2 kappa
+// stays within its share (kappa: at the nodes and half-nodes)
+ProgressLimits PathLimits(const Bezier& curve, const std::vector<double>& u, double length_m,
+                          double angle_rad, const MotionLimits& limits) {
+  ProgressLimits p;
+  double v_cap = limits.v_max_mps;
+  p.a_cap = kTangentShare * limits.a_max_mps2;
+  if (angle_rad > kMinAngle_rad) {
+    v_cap = std::min(v_cap, limits.w_max_radps * length_m / angle_rad);
+    p.a_cap = std::min(p.a_cap, limits.alpha_max_radps2 * length_m / angle_rad);
+  }
+  p.v_lim.resize(kGridIntervals + 1);
+  std::vector<double> kappa(kGridIntervals + 1), kappa_mid(kGridIntervals);
+  for (int i = 0; i <= kGridIntervals; ++i) kappa[i] = Curvature(curve, u[i]);
+  for (int i = 0; i < kGridIntervals; ++i) {
+    kappa_mid[i] = Curvature(curve, 0.5 * (u[i] + u[i + 1]));
+  }
+  for (int i = 0; i <= kGridIntervals; ++i) {
+    double k = kappa[i];
+    if (i > 0) k = std::max(k, kappa_mid[i - 1]);
+    if (i < kGridIntervals) k = std::max(k, kappa_mid[i]);
+    double v = v_cap;
+    if (k > 0) v = std::min(v, std::sqrt(kLateralShare * limits.a_max_mps2 / k));
+    p.v_lim[i] = std::max(v, 1e-4);
+  }
+  return p;
+}
+
+// The fastest profile over progress s within the limits: forward pass (speeding up), backward
+// pass (slowing down), at rest at both ends; speed squared is linear in progress between nodes
+// (constant acceleration). The speed v and the time t at each node.
+void FastestProfile(const std::vector<double>& s, const ProgressLimits& lim,
+                    std::vector<double>* v, std::vector<double>* t) {
+  const int n = static_cast<int>(s.size()) - 1;
+  const double a_cap = lim.a_cap;
+  std::vector<double> v2(n + 1);
+  for (int i = 0; i <= n; ++i) v2[i] = lim.v_lim[i] * lim.v_lim[i];
+  v2[0] = 0;
+  v2[n] = 0;
+  for (int i = 0; i < n; ++i) {
+    v2[i + 1] = std::min(v2[i + 1], v2[i] + 2 * a_cap * (s[i + 1] - s[i]));
+  }
+  for (int i = n; i > 0; --i) {
+    v2[i - 1] = std::min(v2[i - 1], v2[i] + 2 * a_cap * (s[i] - s[i - 1]));
+  }
+  v->resize(n + 1);
+  t->assign(n + 1, 0.0);
+  for (int i = 0; i <= n; ++i) (*v)[i] = std::sqrt(std::max(0.0, v2[i]));
+  for (int i = 0; i < n; ++i) {
+    const double ds = s[i + 1] - s[i], vs = (*v)[i] + (*v)[i + 1];
+    (*t)[i + 1] = (*t)[i] + (vs > 0 ? 2 * ds / vs : 0.0);
+  }
+}
+
 }  // namespace
 
 Trajectory Trajectory::Build(const Eigen::Vector3d& start_position,
@@ -86,75 +165,23 @@ Trajectory Trajectory::Build(const Eigen::Vector3d& start_position,
     p.end_orientation = seg.end_orientation.normalized();
     p.start_s = clock_s;
 
-    // the grid: curve parameters and arc length at each node
+    // the grid, the limits of the progress along it and the fastest profile within them
     Profile prof;
     prof.hodograph = p.curve.Hodograph();
-    const Bezier& hodo = prof.hodograph;
-    prof.u.resize(kGridIntervals + 1);
-    prof.s.assign(kGridIntervals + 1, 0.0);
-    for (int i = 0; i <= kGridIntervals; ++i) prof.u[i] = double(i) / kGridIntervals;
-    for (int i = 0; i < kGridIntervals; ++i) {
-      prof.s[i + 1] = prof.s[i] + ArcLength(hodo, prof.u[i], prof.u[i + 1]);
-    }
+    ArcLengthGrid(prof.hodograph, &prof.u, &prof.s);
     p.length_m = prof.s.back();
     prof.angle_rad = ShortArcAngle(p.start_orientation, p.end_orientation);
     prof.axis = ShortArcAxis(p.start_orientation, p.end_orientation);
-
-    // speed cap and tangential acceleration for the progress variable; the orientation moves
-    // with the fraction travelled, so its limits cap the tip's progress too
-    double v_cap, a_cap;
-    std::vector<double> v_lim;
+    ProgressLimits lim;
     if (p.length_m < kMinLength_m) {
       // progress is the turned angle, on the same grid
       prof.rotation_only = true;
       for (int i = 0; i <= kGridIntervals; ++i) prof.s[i] = prof.angle_rad * prof.u[i];
-      v_cap = limits.w_max_radps;
-      a_cap = limits.alpha_max_radps2;
-      v_lim.assign(kGridIntervals + 1, v_cap);
+      lim = TurnLimits(limits);
     } else {
-      v_cap = limits.v_max_mps;
-      a_cap = kTangentShare * limits.a_max_mps2;
-      if (prof.angle_rad > kMinAngle_rad) {
-        v_cap = std::min(v_cap, limits.w_max_radps * p.length_m / prof.angle_rad);
-        a_cap = std::min(a_cap, limits.alpha_max_radps2 * p.length_m / prof.angle_rad);
-      }
-      // the centripetal part v^2 kappa stays within its share (kappa: node and half-nodes)
-      v_lim.resize(kGridIntervals + 1);
-      std::vector<double> kappa(kGridIntervals + 1), kappa_mid(kGridIntervals);
-      for (int i = 0; i <= kGridIntervals; ++i) kappa[i] = Curvature(p.curve, prof.u[i]);
-      for (int i = 0; i < kGridIntervals; ++i) {
-        kappa_mid[i] = Curvature(p.curve, 0.5 * (prof.u[i] + prof.u[i + 1]));
-      }
-      for (int i = 0; i <= kGridIntervals; ++i) {
-        double k = kappa[i];
-        if (i > 0) k = std::max(k, kappa_mid[i - 1]);
-        if (i < kGridIntervals) k = std::max(k, kappa_mid[i]);
-        double v = v_cap;
-        if (k > 0) v = std::min(v, std::sqrt(kLateralShare * limits.a_max_mps2 / k));
-        v_lim[i] = std::max(v, 1e-4);
-      }
+      lim = PathLimits(p.curve, prof.u, p.length_m, prof.angle_rad, limits);
     }
-
-    // fastest profile: forward pass (speeding up), backward pass (slowing down), at rest at
-    // both ends; speed squared is linear in progress between nodes (constant acceleration)
-    const int n = static_cast<int>(prof.s.size()) - 1;
-    std::vector<double> v2(n + 1);
-    for (int i = 0; i <= n; ++i) v2[i] = v_lim[i] * v_lim[i];
-    v2[0] = 0;
-    v2[n] = 0;
-    for (int i = 0; i < n; ++i) {
-      v2[i + 1] = std::min(v2[i + 1], v2[i] + 2 * a_cap * (prof.s[i + 1] - prof.s[i]));
-    }
-    for (int i = n; i > 0; --i) {
-      v2[i - 1] = std::min(v2[i - 1], v2[i] + 2 * a_cap * (prof.s[i] - prof.s[i - 1]));
-    }
-    prof.v.resize(n + 1);
-    prof.t.assign(n + 1, 0.0);
-    for (int i = 0; i <= n; ++i) prof.v[i] = std::sqrt(std::max(0.0, v2[i]));
-    for (int i = 0; i < n; ++i) {
-      const double ds = prof.s[i + 1] - prof.s[i], vs = prof.v[i] + prof.v[i + 1];
-      prof.t[i + 1] = prof.t[i] + (vs > 0 ? 2 * ds / vs : 0.0);
-    }
+    FastestProfile(prof.s, lim, &prof.v, &prof.t);
     p.duration_s = prof.t.back();
 
     // on to the next segment
