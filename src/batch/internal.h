@@ -1,6 +1,7 @@
 // Pieces of the batch module shared by its files (private to src/batch).
 #pragma once
 
+#include <istream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -31,5 +32,9 @@ void CheckManifest(const std::vector<scenario::Scenario>& scenarios, const Batch
 // that nothing the folder holds leaves its reports (manifest.cc).
 std::vector<scenario::Scenario> ResumedScenarios(std::vector<scenario::Scenario> given,
                                                  const BatchOptions& o);
+
+// a results.json or batch.json read from `in`: JSON with a list of scenarios, or an
+// InputError naming `path` (status.cc)
+nlohmann::json ParseListing(std::istream& in, const std::string& path);
 
 }  // namespace legi::batch::internal

@@ -13,6 +13,7 @@
 
 #include "legi/batch/shared_folder.h"
 #include "legi/common/error.h"
+#include "internal.h"
 
 namespace legi::batch {
 namespace fs = std::filesystem;
@@ -125,35 +126,33 @@ bool InShards(const json& shards, int k) {
 
 }  // namespace
 
+namespace internal {
+
+json ParseListing(std::istream& in, const std::string& path) {
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(path, "", std::string("not JSON: ") + e.what());
+  }
+  if (!j.contains("scenarios") || !j["scenarios"].is_array()) {
+    throw InputError(path, "scenarios", "missing or not a list");
+  }
+  return j;
+}
+
+}  // namespace internal
+
 json BatchStatus(const std::string& dir) {
   const std::string manifest_path = dir + "/batch.json";
   std::ifstream in(manifest_path);
   if (!in) {
     std::ifstream report(dir + "/results.json");
-    if (report) {
-      json results;
-      try {
-        results = json::parse(report);
-      } catch (const json::exception& e) {
-        throw InputError(dir + "/results.json", "", std::string("not JSON: ") + e.what());
-      }
-      if (!results.contains("scenarios") || !results["scenarios"].is_array()) {
-        throw InputError(dir + "/results.json", "scenarios", "missing or not a list");
-      }
-      return ReportStatus(results);
-    }
+    if (report) return ReportStatus(internal::ParseListing(report, dir + "/results.json"));
     throw InputError(manifest_path, "", "no such file, nor a results.json (not a folder that "
                                         "batch, sweep, merge or slurm wrote)");
   }
-  json manifest;
-  try {
-    manifest = json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(manifest_path, "", std::string("not JSON: ") + e.what());
-  }
-  if (!manifest.contains("scenarios") || !manifest["scenarios"].is_array()) {
-    throw InputError(manifest_path, "scenarios", "missing or not a list");
-  }
+  json manifest = internal::ParseListing(in, manifest_path);
   const double now = Now();
   std::vector<double> published_at;  // the recent ones
   json status = {{"kind", manifest.value("kind", "batch")}, {"scenarios", json::array()}};
