@@ -37,4 +37,7 @@ std::vector<scenario::Scenario> ResumedScenarios(std::vector<scenario::Scenario>
 // InputError naming `path` (status.cc)
 nlohmann::json ParseListing(std::istream& in, const std::string& path);
 
+// a file's text, or an InputError naming it (sweep_variants.cc)
+std::string ReadText(const std::string& path);
+
 }  // namespace legi::batch::internal
