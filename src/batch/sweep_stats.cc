@@ -243,47 +243,50 @@ Separation FindSeparation(const std::vector<BinomialPoint>& data) {
   return Separation::kNone;
 }
 
-LogisticFit FirthLogistic(const std::vector<BinomialPoint>& data) {
-  LogisticFit fit;
+namespace {
+
+// the points with a trial, their counts added to fit's, and the range of their x
+std::vector<BinomialPoint> UsedPoints(const std::vector<BinomialPoint>& data, LogisticFit* fit,
+                                      double* xmin, double* xmax) {
   std::vector<BinomialPoint> used;
-  double xmin = INFINITY, xmax = -INFINITY;
   for (const auto& p : data) {
     if (p.trials <= 0) continue;
     used.push_back(p);
-    fit.trials += p.trials;
-    fit.events += p.events;
-    xmin = std::min(xmin, p.x);
-    xmax = std::max(xmax, p.x);
+    fit->trials += p.trials;
+    fit->events += p.events;
+    *xmin = std::min(*xmin, p.x);
+    *xmax = std::max(*xmax, p.x);
   }
-  fit.points = static_cast<int>(used.size());
-  if (used.empty()) {
-    fit.reason = "no trial";
-    return fit;
-  }
-  if (!(xmax > xmin)) {
-    fit.reason = "needs at least two values of the key";
-    return fit;
-  }
-  if (fit.events == 0 || fit.events == fit.trials) {
-    fit.reason = std::string("the outcome happened in ") + (fit.events == 0 ? "none" : "all") +
-                 " of the " + std::to_string(fit.trials) + " trials: the rate does not change "
-                 "over the values tried";
-    return fit;
-  }
-  fit.separation = FindSeparation(used);
-  if (fit.separation == Separation::kComplete) {
-    // the values on either side of the split
-    bool rising = false;
-    double max_non = -INFINITY, min_ev = INFINITY, max_ev = -INFINITY, min_non = INFINITY;
-    for (const auto& p : used) {
-      if (p.events > 0) max_ev = std::max(max_ev, p.x), min_ev = std::min(min_ev, p.x);
-      if (p.events < p.trials) max_non = std::max(max_non, p.x), min_non = std::min(min_non, p.x);
-    }
-    rising = max_non < min_ev;
-    fit.bracket_lo = rising ? max_non : max_ev;
-    fit.bracket_hi = rising ? min_ev : min_non;
-  }
+  fit->points = static_cast<int>(used.size());
+  return used;
+}
 
+// why the counts allow no fit; empty when they do
+std::string NoFitReason(const LogisticFit& fit, double xmin, double xmax) {
+  if (fit.points == 0) return "no trial";
+  if (!(xmax > xmin)) return "needs at least two values of the key";
+  if (fit.events == 0 || fit.events == fit.trials) {
+    return std::string("the outcome happened in ") + (fit.events == 0 ? "none" : "all") +
+           " of the " + std::to_string(fit.trials) + " trials: the rate does not change "
+           "over the values tried";
+  }
+  return "";
+}
+
+// complete separation: the values on either side of the split
+void SetBracket(const std::vector<BinomialPoint>& used, LogisticFit* fit) {
+  bool rising = false;
+  double max_non = -INFINITY, min_ev = INFINITY, max_ev = -INFINITY, min_non = INFINITY;
+  for (const auto& p : used) {
+    if (p.events > 0) max_ev = std::max(max_ev, p.x), min_ev = std::min(min_ev, p.x);
+    if (p.events < p.trials) max_non = std::max(max_non, p.x), min_non = std::min(min_non, p.x);
+  }
+  rising = max_non < min_ev;
+  fit->bracket_lo = rising ? max_non : max_ev;
+  fit->bracket_hi = rising ? min_ev : min_non;
+}
+
+Scaled ScaleData(const std::vector<BinomialPoint>& used, double xmin, double xmax) {
   Scaled d;
   d.centre = 0.5 * (xmin + xmax);
   d.half_range = 0.5 * (xmax - xmin);
@@ -292,6 +295,52 @@ LogisticFit FirthLogistic(const std::vector<BinomialPoint>& data) {
     d.n.push_back(p.trials);
     d.k.push_back(p.events);
   }
+  return d;
+}
+
+// the fitted 50 % point theta (scaled), within the values tried or extrapolated
+void SetX50(const Scaled& d, double theta, double xmin, double xmax, LogisticFit* fit) {
+  const double x50 = d.centre + d.half_range * theta;
+  if (x50 < xmin || x50 > xmax) {
+    fit->x50_extrapolated = x50;
+    fit->reason = "the fitted 50 % point (" + Format(x50) + ") lies outside the values tried [" +
+                  Format(xmin) + ", " + Format(xmax) + "]";
+  } else {
+    fit->x50 = x50;
+  }
+}
+
+// the 95 % interval of the 50 % point theta by the profile of the penalised likelihood at its
+// maximum m, widened to the bracket under complete separation
+void SetInterval(const Scaled& d, const Maximum& m, double theta, LogisticFit* fit) {
+  auto lo = ProfileEnd(d, theta, m.b1, m.value, -1);
+  auto hi = ProfileEnd(d, theta, m.b1, m.value, +1);
+  if (lo) fit->profile_lo = d.centre + d.half_range * *lo;
+  if (hi) fit->profile_hi = d.centre + d.half_range * *hi;
+  fit->ci_lo = fit->profile_lo;
+  fit->ci_hi = fit->profile_hi;
+  fit->ci_method = "profile penalised likelihood";
+  if (fit->separation == Separation::kComplete) {
+    // the data say only that the step lies between the neighbouring values: the interval
+    // covers the whole bracket, however steep the penalty lets the fitted curve be
+    if (fit->ci_lo) fit->ci_lo = std::min(*fit->ci_lo, *fit->bracket_lo);
+    if (fit->ci_hi) fit->ci_hi = std::max(*fit->ci_hi, *fit->bracket_hi);
+    fit->ci_method += ", widened to the bracket between the neighbouring values (separation)";
+  }
+}
+
+}  // namespace
+
+LogisticFit FirthLogistic(const std::vector<BinomialPoint>& data) {
+  LogisticFit fit;
+  double xmin = INFINITY, xmax = -INFINITY;
+  const std::vector<BinomialPoint> used = UsedPoints(data, &fit, &xmin, &xmax);
+  fit.reason = NoFitReason(fit, xmin, xmax);
+  if (!fit.reason.empty()) return fit;
+  fit.separation = FindSeparation(used);
+  if (fit.separation == Separation::kComplete) SetBracket(used, &fit);
+
+  const Scaled d = ScaleData(used, xmin, xmax);
   double rate = (fit.events + 0.5) / (fit.trials + 1.0);
   Maximum m = Maximise2(d, std::log(rate / (1 - rate)), 0.0);
   fit.fitted = true;
@@ -308,28 +357,8 @@ LogisticFit FirthLogistic(const std::vector<BinomialPoint>& data) {
     return fit;
   }
   const double theta = -m.b0 / m.b1;
-  const double x50 = d.centre + d.half_range * theta;
-  if (x50 < xmin || x50 > xmax) {
-    fit.x50_extrapolated = x50;
-    fit.reason = "the fitted 50 % point (" + Format(x50) + ") lies outside the values tried [" +
-                 Format(xmin) + ", " + Format(xmax) + "]";
-  } else {
-    fit.x50 = x50;
-  }
-  auto lo = ProfileEnd(d, theta, m.b1, m.value, -1);
-  auto hi = ProfileEnd(d, theta, m.b1, m.value, +1);
-  if (lo) fit.profile_lo = d.centre + d.half_range * *lo;
-  if (hi) fit.profile_hi = d.centre + d.half_range * *hi;
-  fit.ci_lo = fit.profile_lo;
-  fit.ci_hi = fit.profile_hi;
-  fit.ci_method = "profile penalised likelihood";
-  if (fit.separation == Separation::kComplete) {
-    // the data say only that the step lies between the neighbouring values: the interval
-    // covers the whole bracket, however steep the penalty lets the fitted curve be
-    if (fit.ci_lo) fit.ci_lo = std::min(*fit.ci_lo, *fit.bracket_lo);
-    if (fit.ci_hi) fit.ci_hi = std::max(*fit.ci_hi, *fit.bracket_hi);
-    fit.ci_method += ", widened to the bracket between the neighbouring values (separation)";
-  }
+  SetX50(d, theta, xmin, xmax, &fit);
+  SetInterval(d, m, theta, &fit);
   return fit;
 }
 
