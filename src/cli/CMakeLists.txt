@@ -1,4 +1,4 @@
-add_executable(legipulate main.cc)
+add_executable(legipulate main.cc options.cc)
 target_link_libraries(legipulate PRIVATE legi_batch legi_experiment CLI11::CLI11)
 # only the shared libraries the program calls are loaded at its start (Debian's linker does so by
 # default; others may not): the libraries' own dependencies, PCL's for the reference pipeline

@@ -21,8 +21,14 @@
 #include "legi/experiment/perceive.h"
 #include "legi/experiment/trial.h"
 #include "legi/perception/perceive.h"
+#include "options.h"
 
 namespace {
+
+using legi::cli::Commands;
+using legi::cli::MergeArgs;
+using legi::cli::PerceiveArgs;
+using legi::cli::RunArgs;
 
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
@@ -32,98 +38,6 @@ std::string SelfPath() {
   std::error_code ec;
   auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   return ec ? std::string("legipulate") : p.string();
-}
-
-
-// A whole number of at least `min`, said in words (CLI11's own range check prints the type's
-// limits, "0 not in range 1 to 2147483647").
-CLI::Validator AtLeast(long long min) {
-  return CLI::Validator(
-      [min](std::string& text) -> std::string {
-        try {
-          size_t used = 0;
-          long long v = std::stoll(text, &used);
-          if (used == text.size() && v >= min) return "";
-        } catch (const std::exception&) {
-        }
-        return "'" + text + "' is not a whole number of at least " + std::to_string(min);
-      },
-      min > 0 ? "INT>=" + std::to_string(min) : "INT>=0");
-}
-
-// A number above zero, said in words.
-CLI::Validator Positive() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        try {
-          size_t used = 0;
-          double v = std::stod(text, &used);
-          if (used == text.size() && v > 0) return "";
-        } catch (const std::exception&) {
-        }
-        return "'" + text + "' is not a number above zero";
-      },
-      "NUMBER>0");
-}
-
-// batch's options; `full`: also those a Slurm job sets itself (--jobs, --out, --shard,
-// --resume, --collect)
-void AddBatchOptions(CLI::App* c, legi::batch::BatchOptions* bo, std::string* shard, bool full) {
-  c->add_option("scenarios", bo->inputs, "Scenario files or folders")->required();
-  c->add_option("--trials", bo->trials, "Trials per scenario (default: the scenario's)")
-      ->check(AtLeast(1));
-  if (full) {
-    c->add_option("--jobs", bo->jobs, "Parallel worker processes")
-        ->check(AtLeast(1))->capture_default_str();
-    c->add_option("--out", bo->out, "Output folder")->capture_default_str();
-    c->add_option("--shard", *shard, "Run only trials with index % N == K (K/N)");
-    c->add_flag("--resume", bo->resume, "Skip trials already in the output folder");
-    c->add_flag("--add", bo->add,
-                "With --resume: run other scenarios or trial counts than the folder's into it as "
-                "well (without it they are refused); its reports keep every trial it holds")
-        ->needs("--resume");
-    c->add_flag("--collect", bo->collect,
-                "Run no trial: summarise the trials the output folder holds (a job array's merge "
-                "step); a missing trial makes the exit code 1");
-    c->add_flag("--no-report", bo->no_report,
-                "Run the trials only, no results.json or trials.csv (a job array's tasks)");
-  }
-  c->add_option("--baseline", bo->baseline, "results.json to compare success rates with");
-  c->add_option("--junit", bo->junit, "Write a JUnit XML report");
-  c->add_option("--trial-timeout", bo->trial_timeout_s, "Seconds before a trial is killed")
-      ->check(Positive())->capture_default_str();
-}
-
-void AddSweepOptions(CLI::App* c, legi::batch::SweepOptions* so, std::string* shard, bool full) {
-  c->add_option("scenario", so->scenario, "Base scenario YAML file")->required();
-  c->add_option("--vary", so->vary,
-                "KEY=VALUES: a dotted key of the scenario (objects.0.mass_kg, surface) and "
-                "its values, a,b,c or start:stop:step (stop included when on the grid); "
-                "repeat for the cartesian product")
-      ->required()
-      ->allow_extra_args(false);
-  c->add_option("--trials", so->trials, "Trials per variant (default: the scenario's)")
-      ->check(AtLeast(1));
-  c->add_option("--expect", so->expect,
-                "OUTCOME[:MIN_RATE]: judge every variant against this expectation (default: "
-                "none; the variants' outcomes are reported, and only a protective shutdown, a "
-                "fall or a trial in error fails the sweep)");
-  if (full) {
-    c->add_option("--jobs", so->jobs, "Parallel worker processes")
-        ->check(AtLeast(1))->capture_default_str();
-    c->add_option("--out", so->out, "Output folder (variants/, trials/, results.json, "
-                                    "trials.csv, sweep.json)")->capture_default_str();
-    c->add_flag("--resume", so->resume, "Skip trials already in the output folder");
-    c->add_option("--shard", *shard, "Run only trials with index % N == K (K/N)");
-    c->add_flag("--collect", so->collect,
-                "Run no trial: summarise the trials the output folder holds (a job array's merge "
-                "step); a missing trial makes the exit code 1");
-    c->add_flag("--no-report", so->no_report,
-                "Run the trials only, no results.json, trials.csv or sweep.json (a job array's "
-                "tasks)");
-  }
-  c->add_option("--trial-timeout", so->trial_timeout_s, "Seconds before a trial is killed")
-      ->check(Positive())->capture_default_str();
 }
 
 std::string Absolute(const std::string& path) {
@@ -148,9 +62,9 @@ int Slurm(legi::batch::SlurmOptions slo, std::vector<std::string> extras) {
   legi::batch::SweepOptions so;
   std::string unused;
   if (slo.command == "batch") {
-    AddBatchOptions(&sub, &bo, &unused, false);
+    legi::cli::AddBatchOptions(&sub, &bo, &unused, false);
   } else {
-    AddSweepOptions(&sub, &so, &unused, false);
+    legi::cli::AddSweepOptions(&sub, &so, &unused, false);
   }
   std::reverse(extras.begin(), extras.end());  // CLI11 takes the arguments last first
   try {
@@ -315,28 +229,43 @@ int Perceive(const std::string& p_scenario, const std::string& p_cloud, const st
   return kExitOk;
 }
 
-// `legipulate slurm`'s own options; the batch's or sweep's come after them (Slurm())
-CLI::App* AddSlurm(CLI::App* app, legi::batch::SlurmOptions* slo) {
-  CLI::App* slurm = app->add_subcommand(
-      "slurm", "Write (and with --submit, submit) a batch or sweep as a Slurm job array and a "
-               "merge job after it");
-  slurm->allow_extras();
-  slurm->add_option("command", slo->command, "batch or sweep, then its arguments")
-      ->required()
-      ->check(CLI::IsMember({"batch", "sweep"}));
-  slurm->add_option("--tasks", slo->tasks, "Array tasks: task i runs the shard i/K")
-      ->required()->check(AtLeast(1));
-  slurm->add_option("--out", slo->out, "The shared output folder (on a filesystem every node sees)")
-      ->required();
-  slurm->add_option("--partition", slo->partition, "Slurm partition");
-  slurm->add_option("--time", slo->time, "Time limit of each job, HH:MM:SS or D-HH:MM:SS");
-  slurm->add_option("--cpus-per-task", slo->cpus_per_task, "CPUs of each task: its --jobs")
-      ->check(AtLeast(1))->capture_default_str();
-  slurm->add_option("--sbatch-arg", slo->sbatch_args,
-                    "Another sbatch option for both jobs (--sbatch-arg=--qos=low); repeatable")
-      ->allow_extra_args(false);
-  slurm->add_flag("--submit", slo->submit, "Submit both with sbatch and print their job ids");
-  return slurm;
+// the subcommand given, run; its exit code
+int RunCommand(Commands& c) {
+  if (*c.run) {
+    const RunArgs& a = c.run_args;
+    return Run(a.file, a.from, a.trial, a.seed_opt->count() > 0, a.seed, a.out, a.video, a.log);
+  }
+  if (*c.batch) {
+    if (!c.shard.empty()) {
+      std::tie(c.bo.shard_index, c.bo.shard_count) = legi::batch::ParseShard(c.shard);
+    }
+    c.bo.executable = SelfPath();
+    return legi::batch::RunBatch(c.bo);
+  }
+  if (*c.sweep) {
+    if (!c.sweep_shard.empty()) {
+      std::tie(c.so.shard_index, c.so.shard_count) = legi::batch::ParseShard(c.sweep_shard);
+    }
+    c.so.executable = SelfPath();
+    return legi::batch::RunSweep(c.so);
+  }
+  if (*c.merge) {
+    const MergeArgs& m = c.merge_args;
+    return legi::batch::Merge(m.inputs, m.out, m.baseline, m.junit);
+  }
+  if (*c.slurm) return Slurm(c.slo, c.slurm->remaining());
+  if (*c.status) {
+    nlohmann::json j = legi::batch::BatchStatus(c.status_args.dir);
+    std::fputs((c.status_args.json ? j.dump(2) + "\n"
+                                   : legi::batch::StatusText(c.status_args.dir, j)).c_str(),
+               stdout);
+    return kExitOk;
+  }
+  if (*c.perceive) {
+    const PerceiveArgs& p = c.perceive_args;
+    return Perceive(p.scenario, p.cloud, p.pose, p.workspace, p.out, p.save, p.repeat);
+  }
+  return kExitOk;
 }
 
 }  // namespace
@@ -346,77 +275,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("legipulate ") + legi::Version() +
                                         " (data: " + legi::ProjectRoot() + ")");
   app.require_subcommand(1);
-
-  // run
-  CLI::App* run = app.add_subcommand("run", "Run one trial of a scenario; writes DIR/result.json");
-  std::string run_file, run_out, run_video, run_log;
-  int run_trial = 0;
-  long long run_seed = 0;
-  std::string run_from;
-  CLI::Option* scenario_opt = run->add_option("scenario", run_file, "Scenario YAML file");
-  CLI::Option* trial_opt = run->add_option("--trial", run_trial, "Trial index K (seed = scenario seed + K)")
-      ->check(AtLeast(0))->capture_default_str();
-  CLI::Option* seed_opt = run->add_option("--seed", run_seed, "Seed (overrides seed + K)")
-                              ->check(AtLeast(0));
-  run->add_option("--from", run_from,
-                  "Run again the trial a result.json records (its scenario text, trial and seed); "
-                  "refused when a model file has changed since")
-      ->excludes(scenario_opt)->excludes(trial_opt)->excludes(seed_opt);
-  run->add_option("--out", run_out,
-                  "Output folder for result.json (default: results/run/SCENARIO/K)");
-  run->add_option("--video", run_video, "Write an H.264 MP4 of the run");
-  run->add_option("--log", run_log, "Write DIR/timeseries.csv (one row per control cycle)");
-
-  // batch
-  CLI::App* batch = app.add_subcommand("batch", "Run every trial of scenarios, J at a time");
-  legi::batch::BatchOptions bo;
-  std::string shard;
-  AddBatchOptions(batch, &bo, &shard, true);
-
-  // sweep
-  CLI::App* sweep = app.add_subcommand(
-      "sweep", "Run a scenario at every combination of values of some of its keys");
-  legi::batch::SweepOptions so;
-  std::string sweep_shard;
-  AddSweepOptions(sweep, &so, &sweep_shard, true);
-
-  // slurm
-  legi::batch::SlurmOptions slo;
-  CLI::App* slurm = AddSlurm(&app, &slo);
-
-  // status
-  CLI::App* status = app.add_subcommand(
-      "status", "How far a batch, sweep or job array is (readable while it runs)");
-  std::string st_dir;
-  bool st_json = false;
-  status->add_option("folder", st_dir, "The batch's or sweep's --out folder")->required();
-  status->add_flag("--json", st_json, "Print it as JSON");
-
-  // merge
-  CLI::App* merge = app.add_subcommand("merge", "Merge batch folders (shards) into one report");
-  std::vector<std::string> m_inputs;
-  std::string m_out, m_baseline, m_junit;
-  merge->add_option("folders", m_inputs, "Batch output folders")->required();
-  merge->add_option("--out", m_out, "Output folder for results.json and trials.csv")->required();
-  merge->add_option("--baseline", m_baseline, "results.json to compare success rates with");
-  merge->add_option("--junit", m_junit, "Write a JUnit XML report");
-
-  // perceive
-  CLI::App* perceive = app.add_subcommand("perceive", "Run the perception pipeline alone");
-  std::string p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save;
-  int p_repeat = 1;
-  auto* p_s = perceive->add_option("--scenario", p_scenario, "Scenario YAML (first depth frame)");
-  auto* p_c = perceive->add_option("--cloud", p_cloud, "Recorded .pcd (camera optical frame)");
-  p_s->excludes(p_c);
-  perceive->add_option("--camera-pose", p_pose, "\"x y z roll pitch yaw\" (m, deg), body frame");
-  perceive->add_option("--workspace", p_workspace, "\"xmin xmax ymin ymax zmin zmax\" (m)");
-  perceive->add_option("--out", p_out, "Output JSON file");
-  perceive->add_option("--save-cloud", p_save, "Write the input cloud as DIR/input.pcd");
-  perceive->add_option("--repeat", p_repeat,
-                       "Run the pipeline N times on the same input; the JSON is the first run's, "
-                       "with the median stage times of the other N - 1 in `warm` (a frame's cost "
-                       "when perception runs on every frame)")
-      ->check(AtLeast(1))->capture_default_str();
+  Commands commands;
+  legi::cli::AddCommands(&app, &commands);
 
   try {
     app.parse(argc, argv);
@@ -426,32 +286,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run) {
-      return Run(run_file, run_from, run_trial, seed_opt->count() > 0, run_seed, run_out,
-                 run_video, run_log);
-    }
-    if (*batch) {
-      if (!shard.empty()) std::tie(bo.shard_index, bo.shard_count) = legi::batch::ParseShard(shard);
-      bo.executable = SelfPath();
-      return legi::batch::RunBatch(bo);
-    }
-    if (*sweep) {
-      if (!sweep_shard.empty()) {
-        std::tie(so.shard_index, so.shard_count) = legi::batch::ParseShard(sweep_shard);
-      }
-      so.executable = SelfPath();
-      return legi::batch::RunSweep(so);
-    }
-    if (*merge) return legi::batch::Merge(m_inputs, m_out, m_baseline, m_junit);
-    if (*slurm) return Slurm(slo, slurm->remaining());
-    if (*status) {
-      nlohmann::json j = legi::batch::BatchStatus(st_dir);
-      std::fputs((st_json ? j.dump(2) + "\n" : legi::batch::StatusText(st_dir, j)).c_str(), stdout);
-      return kExitOk;
-    }
-    if (*perceive) {
-      return Perceive(p_scenario, p_cloud, p_pose, p_workspace, p_out, p_save, p_repeat);
-    }
+    return RunCommand(commands);
   } catch (const legi::InputError& e) {
     std::fprintf(stderr, "legipulate: %s\n", e.what());
     return kExitBadInput;
@@ -459,5 +294,4 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "legipulate: error: %s\n", e.what());
     return kExitFailed;
   }
-  return kExitOk;
 }
