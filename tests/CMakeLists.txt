@@ -47,3 +47,7 @@ add_test(NAME docs/RecordFieldsAreDocumented
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/docs/record_fields_documented.py
                  $<TARGET_FILE:legipulate> ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs/RecordFieldsAreDocumented PROPERTIES TIMEOUT 300)
+
+# the project's rule on source sizes: no function in src/ over 80 lines, no file over 500
+add_test(NAME style/SourceSizes COMMAND ${PROJECT_SOURCE_DIR}/tools/function_lengths.sh 5 80 500)
+set_tests_properties(style/SourceSizes PROPERTIES SKIP_RETURN_CODE 77)

@@ -3,7 +3,7 @@
 
     tools/ci_gate_power.py [--baseline-trials 20] [--trials 30] [--rate 0.95] [--drop 0.70]
 
-The gate (src/batch/batch.cc, TestAgainstBaseline): k successes in n trials are below a
+The gate (src/batch/stats.cc, TestAgainstBaseline): k successes in n trials are below a
 baseline of kb in nb when P(K <= k | n, p0) <= alpha, p0 = min(kb / nb, cap), alpha 0.01, cap
 0.97. Printed: for every n the chance that a scenario whose true rate stays at --rate is failed
 (false alarm), and that one whose rate fell to --drop is caught (power), averaged over the

@@ -18,6 +18,7 @@ packages=(
   libpcl-dev libeigen3-dev liburdfdom-dev libyaml-cpp-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libspdlog-dev
   ffmpeg python3-matplotlib
+  universal-ctags   # tools/function_lengths.sh (the source-size test)
   slurm-wlm munge   # the Slurm test (tests/slurm) starts a single-node cluster of its own
 )
 if [[ $install == 1 ]]; then

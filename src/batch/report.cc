@@ -15,6 +15,7 @@
 #include "legi/batch/batch.h"
 #include "legi/common/error.h"
 #include "legi/common/paths.h"
+#include "legi/experiment/record_fields.h"
 #include "legi/experiment/trial.h"
 #include "internal.h"
 
@@ -213,37 +214,41 @@ std::string Safety(json* results) {
 }
 
 // trials.csv: one row per trial
-std::string TrialsCsv(const std::vector<json>& records) {
-  std::ostringstream csv;
-  csv << "scenario,trial,seed,expected_outcome,outcome,success,leg,key_point_error_m,"
-         "tip_rms_error_m,tip_max_error_m,overload_triggered,shutdown,robot_fell,"
-         "perception_hz,sim_time_s,wall_time_s,attempts,first_attempt_outcome,"
-         "manipulating_leg_peak_effort\n";
-  for (const auto& r : records) {
-    // the manipulating leg's (both front legs' for "both") largest effort over the trial
-    std::string peak;
-    if (r.contains("peak_abs_effort") && r["peak_abs_effort"].is_object() && r.contains("leg") &&
-        r["leg"].is_string() && !r["leg"].get<std::string>().empty()) {
-      const std::string leg = r["leg"].get<std::string>();
-      double m = 0;
-      for (const auto& [joint, value] : r["peak_abs_effort"].items()) {
-        const std::string of = joint.substr(0, 2);
-        if ((leg == "both" ? (of == "AL" || of == "AR") : of == leg) && value.is_number()) {
-          m = std::max(m, value.get<double>());
-        }
-      }
-      peak = Num(json(m));
+// the manipulating leg's (both front legs' for "both") largest effort over the trial, "" when
+// no leg manipulated
+std::string ManipulatingLegPeak(const json& r) {
+  if (!r.contains("peak_abs_effort") || !r["peak_abs_effort"].is_object() || !r.contains("leg") ||
+      !r["leg"].is_string() || r["leg"].get<std::string>().empty()) {
+    return "";
+  }
+  const std::string leg = r["leg"].get<std::string>();
+  double m = 0;
+  for (const auto& [joint, value] : r["peak_abs_effort"].items()) {
+    const std::string of = joint.substr(0, 2);
+    if ((leg == "both" ? (of == "AL" || of == "AR") : of == leg) && value.is_number()) {
+      m = std::max(m, value.get<double>());
     }
-    auto f = [&](const char* k) { return r.contains(k) ? Num(r[k]) : std::string(); };
-    auto s = [&](const char* k) {
-      return r.contains(k) && r[k].is_string() ? Csv(r[k].get<std::string>()) : std::string();
-    };
-    csv << s("scenario") << "," << f("trial") << "," << f("seed") << "," << s("expected_outcome")
-        << "," << s("outcome") << "," << f("success") << "," << s("leg") << ","
-        << f("key_point_error_m") << "," << f("tip_rms_error_m") << "," << f("tip_max_error_m")
-        << "," << f("overload_triggered") << "," << f("shutdown") << "," << f("robot_fell") << ","
-        << f("perception_hz") << "," << f("sim_time_s") << "," << f("wall_time_s") << ","
-        << f("attempts") << "," << s("first_attempt_outcome") << "," << peak << "\n";
+  }
+  return Num(json(m));
+}
+
+std::string TrialsCsv(const std::vector<json>& records) {
+  // the record's fields that trials.csv holds (their declarations say which, in which order),
+  // then the manipulating leg's peak
+  const std::vector<std::string> columns = experiment::TrialsCsvColumns();
+  std::ostringstream csv;
+  for (const std::string& c : columns) csv << c << ",";
+  csv << "manipulating_leg_peak_effort\n";
+  for (const auto& r : records) {
+    for (const std::string& c : columns) {
+      if (r.contains(c) && r[c].is_string()) {
+        csv << Csv(r[c].get<std::string>());
+      } else if (r.contains(c) && !r[c].is_null()) {
+        csv << Num(r[c]);
+      }
+      csv << ",";
+    }
+    csv << ManipulatingLegPeak(r) << "\n";
   }
   return csv.str();
 }

@@ -158,7 +158,8 @@ legi::scenario::Scenario FromRecord(const std::string& record, legi::experiment:
       legi::scenario::ParseScenario((*p)["scenario_text"].get<std::string>(), file);
   // the same text, read by a build whose defaults differ, is another scenario
   if (p->contains("scenario")) {
-    const nlohmann::json diff = nlohmann::json::diff((*p)["scenario"], legi::scenario::EffectiveScenario(s));
+    const nlohmann::json diff =
+        nlohmann::json::diff((*p)["scenario"], legi::scenario::EffectiveScenario(s));
     if (!diff.empty()) {
       const std::string at = diff[0].value("path", "");
       const nlohmann::json::json_pointer ptr(at);

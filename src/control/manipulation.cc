@@ -29,7 +29,8 @@ ManipulationController::ManipulationController(const StanceController& stance,
                                                const legipulation::ObstacleView& obstacle,
                                                const ManipulationParams& params)
     : stance_(stance), behaviour_(behaviour), params_(params), legs_(legs),
-      monitor_(params.overload_threshold), support_monitor_(params.supporting_threshold) {
+      monitor_(params.overload_threshold), support_monitor_(params.supporting_threshold),
+      filter_(params) {
   // torso shift that keeps the remaining legs' support (one lifted leg, or the centroid of
   // what is left when both front legs work)
   bool all_support = true;
@@ -55,7 +56,7 @@ ManipulationController::ManipulationController(const StanceController& stance,
   std::vector<Eigen::Vector3d> starts;
   for (int leg : legs_) starts.push_back(stance_.stance_tips()[leg] - s3);
   BuildPlans(starts);
-  last_goals_ = stance_.stance_q();
+  filter_.Start(stance_.stance_q());
   // the legs the supporting monitor watches, and the servo figures the load cap uses
   for (int l = 0; l < kLegs; ++l) {
     if (std::find(legs_.begin(), legs_.end(), l) == legs_.end()) non_manipulating_.push_back(l);
@@ -112,7 +113,7 @@ void ManipulationController::BuildPlans(const std::vector<Eigen::Vector3d>& star
 
 JointArray ManipulationController::Solve(const Eigen::Vector2d& shift,
                                          const PerLeg<Eigen::Vector3d>& tips, double* err) {
-  return stance_.Goals(shift, tips, last_goals_, err);
+  return stance_.Goals(shift, tips, filter_.last(), err);
 }
 
 void ManipulationController::Abandon(double t, const JointArray& positions) {
@@ -120,8 +121,7 @@ void ManipulationController::Abandon(double t, const JointArray& positions) {
   // falls this cycle; the return starts from there, first backing off along the push's reverse
   for (int leg : legs_) {
     for (int j = 0; j < kJointsPerLeg; ++j) {
-      last_goals_[JointIndex(leg, j)] = positions[JointIndex(leg, j)];
-      ff_velocity_[JointIndex(leg, j)] = 0;
+      filter_.Stop(JointIndex(leg, j), positions[JointIndex(leg, j)]);
       trim_[JointIndex(leg, j)] = 0;
     }
   }
@@ -191,21 +191,16 @@ const ControlOutput& ManipulationController::Tick(double t, const BusReadings& b
   ControlOutput& out = out_;
   out.Clear();
   double err = 0;
-  double step = dt * feed;
-  out.goals = GoalsAt(clock_ + step, &out, &err);
-  for (int i = 0; i < 4 && dt > 0 && FastestGoal(out.goals, bus, dt) > params_.max_joint_speed_radps;
-       ++i) {
-    step = std::max(0.1 * dt, step * 0.95 * params_.max_joint_speed_radps /
-                                  FastestGoal(out.goals, bus, dt));
-    out.goals = GoalsAt(clock_ + step, &out, &err);
-  }
+  const double step = filter_.Pace(
+      dt, dt * feed, bus.hardware_error,
+      [&](double s) { return GoalsAt(clock_ + s, &out, &err); }, &out.goals);
   clock_ += step;
   LimitGoals(bus, dt, aborted, &out);
   out.ik_error_m = err;
   max_ik_error_m_ = std::max(max_ik_error_m_, err);
   FeedForward(bus, dt, aborted, &out);
   CapLoad(bus, &out);
-  last_goals_ = out.goals;  // the IK's goals: the next cycle's seed, untrimmed
+  filter_.Commit(out.goals);  // the IK's goals: the next cycle's seed, untrimmed
   ApplyTrim(clock_, &out);
   last_t_ = t;
   out.phase = phase_;
@@ -226,7 +221,7 @@ void ManipulationController::UpdateTrim(const BusReadings& bus, double dt) {
       const int k = JointIndex(leg, j);
       if (std::abs(bus.efforts[k]) >= params_.caution_frac * params_.overload_threshold[j]) continue;
       trim_[k] = std::clamp(trim_[k] + dt / params_.trim_time_constant_s *
-                                           (last_goals_[k] - bus.positions[k]),
+                                           (filter_.last()[k] - bus.positions[k]),
                             -params_.trim_max_rad, params_.trim_max_rad);
     }
   }
@@ -247,12 +242,11 @@ bool ManipulationController::CheckOverload(double t, const BusReadings& bus) {
 // overshoot the threshold by what a late reading lets through. Outside the motion every servo
 // of the robot is watched (the supporting legs' threshold on the legs that do not manipulate).
 double ManipulationController::Feed(const JointArray& efforts) const {
-  if (phase_ == Phase::kDone || params_.caution_frac >= 1) return 1.0;
+  if (phase_ == Phase::kDone) return 1.0;
   double ratio = std::max(monitor_.LoadRatio(efforts, legs_),
                           support_monitor_.LoadRatio(efforts, supporting_));
   if (phase_ != Phase::kMotion) ratio = std::max(ratio, support_monitor_.LoadRatio(efforts, non_manipulating_));
-  const double left = std::clamp((1.0 - ratio) / (1.0 - params_.caution_frac), 0.0, 1.0);
-  return std::max(params_.min_feed, left * left);
+  return ClockFeed(ratio, params_);
 }
 
 // outside the motion there is no push to abandon: a reading at or over its threshold there is
@@ -374,16 +368,6 @@ JointArray ManipulationController::GoalsAt(double c, ControlOutput* out,
   return goals;
 }
 
-// the fastest any goal would move from last cycle's, radian per second (torque-off servos aside)
-double ManipulationController::FastestGoal(const JointArray& g, const BusReadings& bus,
-                                           double dt) const {
-  double m = 0;
-  for (int k = 0; k < kJoints; ++k) {
-    if (!bus.hardware_error[k]) m = std::max(m, std::abs(g[k] - last_goals_[k]));
-  }
-  return dt > 0 ? m / dt : 0.0;
-}
-
 void ManipulationController::LimitGoals(const BusReadings& bus, double dt, bool aborted,
                                         ControlOutput* out) {
   // the cycle of an abort holds the manipulating legs where they are (the return's first IK
@@ -399,33 +383,23 @@ void ManipulationController::LimitGoals(const BusReadings& bus, double dt, bool 
   // a servo with torque off follows nothing: its goal (and the next cycle's IK seed) is where
   // it is, so that the IK works with the joint as it hangs
   for (int k = 0; k < kJoints; ++k) {
-    if (bus.hardware_error[k]) out->goals[k] = last_goals_[k] = bus.positions[k];
+    if (bus.hardware_error[k]) {
+      out->goals[k] = bus.positions[k];
+      filter_.Hold(k, bus.positions[k]);
+    }
   }
   // what the slower clock could not bring within the limit (an IK still converging) is rate
   // limited, as a servo's profile velocity would, and its change of speed too, as a servo's
   // profile acceleration would: a goal that is rate limited on one cycle and not on the next
   // steps and stops on alternate cycles, and the efforts chatter
-  for (int k = 0; k < kJoints && dt > 0 && !aborted; ++k) {
-    const double dv = params_.max_joint_accel_radps2 * dt;
-    const double v_max = params_.max_joint_speed_radps;
-    const double v = std::clamp((out->goals[k] - last_goals_[k]) / dt,
-                                std::max(-v_max, goal_speed_[k] - dv),
-                                std::min(v_max, goal_speed_[k] + dv));
-    out->goals[k] = last_goals_[k] + v * dt;
-  }
+  if (!aborted) filter_.Limit(dt, &out->goals);
 }
 
 // the goals' velocity, low passed so that an IK that hesitates between ticks does not turn into
 // torque spikes through the servos' feedforward
 void ManipulationController::FeedForward(const BusReadings& bus, double dt, bool aborted,
                                          ControlOutput* out) {
-  const double alpha = dt > 0 ? dt / (dt + params_.feedforward_time_constant_s) : 0.0;
-  for (int k = 0; k < kJoints; ++k) {
-    double v = dt > 0 && !aborted ? (out->goals[k] - last_goals_[k]) / dt : 0.0;
-    goal_speed_[k] = bus.hardware_error[k] ? 0.0 : v;  // the acceleration limit's next reference
-    ff_velocity_[k] += alpha * (v - ff_velocity_[k]);
-    out->goal_velocity[k] = ff_velocity_[k];
-  }
+  filter_.FeedForward(dt, aborted, bus.hardware_error, out->goals, &out->goal_velocity);
 }
 
 // the load cap, at stall: position error (with the trim) first, then the fed-forward velocity

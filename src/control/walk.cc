@@ -42,7 +42,10 @@ double SmoothStepIntegral(double u) { return 0.5 * u - std::sin(M_PI * u) / (2 *
 }  // namespace
 
 WalkController::WalkController(const StanceController& stance, const WalkParams& params)
-    : stance_ctl_(stance), params_(params), offset_(Offsets(GaitFromName(params.gait))) {
+    : stance_ctl_(stance),
+      params_(params),
+      offset_(Offsets(GaitFromName(params.gait))),
+      filter_(params) {
   auto positive = [](double v, const char* key) {
     if (!(v > 0) || !std::isfinite(v)) {
       throw std::invalid_argument(std::string(key) + " must be above zero");
@@ -169,61 +172,112 @@ void WalkController::SetCruise(double cruise_s) {
 
 WalkOutput WalkController::Tick(double t, const BusReadings& bus) {
   if (!started_) {
-    last_goals_ = stance_ctl_.stance_q();
+    filter_.Start(stance_ctl_.stance_q());
     last_t_ = t;
     started_ = true;
   }
-  WalkOutput out;
+  const double dt = t - last_t_;
   if (stopped_at_ < 0 && !done_) {
     for (int k = 0; k < kJoints; ++k) {
       if (bus.fresh[k] && std::abs(bus.efforts[k]) >= params_.threshold[JointType(k)]) {
         std::ostringstream why;
         why << "overload " << JointName(k) << " (" << std::lround(std::abs(bus.efforts[k])) << ")";
         stopped_ = why.str();
-        stopped_at_ = t;
-        frozen_ = TipsAt(t);
-        break;
+        return Stop(t, bus);
       }
     }
   }
+  WalkOutput out;
   if (stopped_at_ >= 0) {
-    // stopped: the swinging tips go down onto the ground where they are
-    const double s = SmoothStep((t - stopped_at_) / params_.settle_s);
-    out.tips = frozen_;
-    for (int leg = 0; leg < kLegs; ++leg) {
-      const double ground = stance_ctl_.stance_tips()[leg].z();
-      out.tips[leg].z() = frozen_[leg].z() + s * (ground - frozen_[leg].z());
-      out.swing[leg] = out.tips[leg].z() > ground + 1e-4;
-    }
-    done_ = t - stopped_at_ >= params_.settle_s;
+    Settle(t, &out);
   } else {
-    // where the tips are (encoders, URDF), for the odometry
-    PerLeg<Eigen::Vector3d> measured;
-    for (int leg = 0; leg < kLegs; ++leg) {
-      measured[leg] = stance_ctl_.kinematics()
-                          .leg(leg)
-                          .TipPose(kinematics::LegSlice(bus.positions, leg))
-                          .translation();
-    }
-    // Replan moves only what lies beyond a period ahead: the tips at t are the same either side
-    out.tips = TipsAt(t, &out.swing);
-    if (have_measured_) Odometry(measured, out.swing);
-    Replan(t);
-    last_measured_ = measured;
-    have_measured_ = true;
-    last_swing_ = out.swing;
-    if (t >= end_) {
-      done_ = true;
-      stopped_ = "completed";
-    }
+    Step(dt, bus, &out);
   }
-  out.goals = stance_ctl_.Goals(Eigen::Vector2d::Zero(), out.tips, last_goals_, &out.ik_error_m);
-  // the goals' rate over the last cycle, fed forward so that the servos do not lag the gait
-  const double dt = t - last_t_;
+  // within the servos' profile speed and acceleration, and the goals' rate fed forward so that
+  // the servos do not lag the gait
+  filter_.Limit(dt, &out.goals);
+  filter_.FeedForward(dt, false, bus.hardware_error, out.goals, &out.goal_velocity);
+  filter_.Commit(out.goals);
+  last_t_ = t;
+  return out;
+}
+
+// the gait's goals at its clock, which advances by dt, or less: the load guard slows it as any
+// servo's reading nears its threshold, and it slows further so that no goal moves faster than
+// the servos' profile speed (as the manipulation's clock does)
+void WalkController::Step(double dt, const BusReadings& bus, WalkOutput* out) {
+  double ratio = 0;
   for (int k = 0; k < kJoints; ++k) {
-    out.goal_velocity[k] = dt > 0 ? (out.goals[k] - last_goals_[k]) / dt : 0.0;
+    ratio = std::max(ratio, std::abs(bus.efforts[k]) / params_.threshold[JointType(k)]);
   }
-  last_goals_ = out.goals;
+  const double step = filter_.Pace(dt, dt * ClockFeed(ratio, params_), bus.hardware_error,
+                                   [&](double s) {
+                                     out->tips = TipsAt(clock_ + s, &out->swing);
+                                     return stance_ctl_.Goals(Eigen::Vector2d::Zero(), out->tips,
+                                                              filter_.last(), &out->ik_error_m);
+                                   },
+                                   &out->goals);
+  clock_ += step;
+  // where the tips are (encoders, URDF), for the odometry
+  PerLeg<Eigen::Vector3d> measured;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    measured[leg] = stance_ctl_.kinematics()
+                        .leg(leg)
+                        .TipPose(kinematics::LegSlice(bus.positions, leg))
+                        .translation();
+  }
+  if (have_measured_) Odometry(measured, out->swing);
+  // Replan moves only what lies beyond a period ahead: the tips now are the same either side
+  Replan(clock_);
+  last_measured_ = measured;
+  have_measured_ = true;
+  last_swing_ = out->swing;
+  if (clock_ >= end_) {
+    done_ = true;
+    stopped_ = "completed";
+  }
+}
+
+// stopped: the legs that were swinging go down onto the ground from where they were; the others
+// hold where the stop found them
+void WalkController::Settle(double t, WalkOutput* out) {
+  const double s = SmoothStep((t - stopped_at_) / params_.settle_s);
+  out->tips = frozen_;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    if (!stop_swing_[leg]) continue;
+    const double ground = stance_ctl_.stance_tips()[leg].z();
+    out->tips[leg].z() = frozen_[leg].z() + s * (ground - frozen_[leg].z());
+    out->swing[leg] = out->tips[leg].z() > ground + 1e-4;
+  }
+  done_ = t - stopped_at_ >= params_.settle_s;
+  out->goals =
+      stance_ctl_.Goals(Eigen::Vector2d::Zero(), out->tips, filter_.last(), &out->ik_error_m);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    if (stop_swing_[leg]) continue;
+    for (int j = 0; j < kJointsPerLeg; ++j) out->goals[JointIndex(leg, j)] = held_[JointIndex(leg, j)];
+  }
+}
+
+// The overload reaction, the manipulation's: hold where the legs are (goals at the encoders'
+// positions, nothing fed forward), so that the load that crossed the threshold falls this
+// cycle instead of the gait pressing on; then only the legs that were in the air go down
+WalkOutput WalkController::Stop(double t, const BusReadings& bus) {
+  WalkOutput out;
+  stopped_at_ = t;
+  held_ = bus.positions;
+  TipsAt(clock_, &stop_swing_);
+  for (int leg = 0; leg < kLegs; ++leg) {
+    frozen_[leg] = stance_ctl_.kinematics()
+                       .leg(leg)
+                       .TipPose(kinematics::LegSlice(bus.positions, leg))
+                       .translation();
+  }
+  out.tips = frozen_;
+  out.swing = stop_swing_;
+  out.goals = bus.positions;
+  for (int k = 0; k < kJoints; ++k) filter_.Stop(k, bus.positions[k]);
+  filter_.FeedForward(t - last_t_, true, bus.hardware_error, out.goals, &out.goal_velocity);
+  filter_.Commit(out.goals);
   last_t_ = t;
   return out;
 }

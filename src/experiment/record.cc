@@ -4,6 +4,7 @@
 
 #include "legi/common/robot_layout.h"
 #include "legi/experiment/trial.h"
+#include "legi/experiment/record_fields.h"
 #include "record_json.h"
 
 namespace legi::experiment {
@@ -58,18 +59,17 @@ nlohmann::json BeliefJson(const scenario::ServoConfig& c) {
 
 }  // namespace internal
 
-namespace {
+namespace internal {
 using nlohmann::json;
 
-// each object by name: x and y in metres, yaw in radians
+json Vec(const std::array<double, 3>& p) { return json::array({p[0], p[1], p[2]}); }
+
 json NamedPoses(const std::vector<std::string>& names,
                 const std::vector<std::array<double, 3>>& poses) {
   json a = json::array();
   for (size_t i = 0; i < poses.size(); ++i) {
     a.push_back({{"name", i < names.size() ? names[i] : ""},
-                 {"x_m", poses[i][0]},
-                 {"y_m", poses[i][1]},
-                 {"yaw_rad", poses[i][2]}});
+                 {"x_m", poses[i][0]}, {"y_m", poses[i][1]}, {"yaw_rad", poses[i][2]}});
   }
   return a;
 }
@@ -100,90 +100,35 @@ json WalkJson(const TrialRecord::Walk& w) {
 json GuardJson(const std::vector<TrialRecord::GuardEvent>& events) {
   json guard = json::array();
   for (const auto& g : events) {
-    guard.push_back(
-        {{"phase", g.phase}, {"time_s", g.time_s}, {"joint", g.joint}, {"effort", g.effort}});
+    guard.push_back({{"phase", g.phase}, {"time_s", g.time_s}, {"joint", g.joint},
+                     {"effort", g.effort}});
   }
   return guard;
 }
 
-json FaultsJson(const TrialRecord& r) {
-  json aborts = json::array();
-  for (const auto& a : r.fault_aborts) {
-    aborts.push_back(
-        {{"attempt", a.attempt}, {"time_s", a.time_s}, {"joint", a.joint}, {"reason", a.reason}});
+namespace {
+// the declared fields as JSON, each present one with its value
+class JsonFields : public RecordVisitor {
+ public:
+  json out = json::object();
+  void Field(const RecordField& f, bool present, const json& value) override {
+    if (present) out[f.key] = value;
   }
-  const bool shut = !r.injected_shutdown_joint.empty();
-  return {{"injected", r.faults_injected},
-          {"frames_dropped", r.frames_dropped},
-          {"frames_stale", r.frames_stale},
-          {"status_dropouts", r.status_dropouts},
-          {"injected_shutdown_joint", shut ? json(r.injected_shutdown_joint) : json(nullptr)},
-          {"injected_shutdown_time_s", shut ? json(r.injected_shutdown_time_s) : json(nullptr)},
-          {"aborts", aborts},
-          {"ground_tilt_deg", r.ground_tilt_deg}};
-}
-
+};
 }  // namespace
 
+json FaultsJson(const TrialRecord& r) {
+  JsonFields j;
+  VisitRecordFaults(r, j);
+  return j.out;
+}
+
+}  // namespace internal
+
 nlohmann::json TrialRecord::ToJson() const {
-  using nlohmann::json;
-  auto vec = [](const std::array<double, 3>& p) { return json::array({p[0], p[1], p[2]}); };
-  json j;
-  j["scenario"] = scenario;
-  j["file"] = file;
-  j["trial"] = trial;
-  j["seed"] = seed;
-  j["expected_outcome"] = scenario::OutcomeName(expected_outcome);
-  j["outcome"] = scenario::OutcomeName(outcome);
-  j["success"] = success;
-  j["note"] = note;
-  j["detected"] = detected;
-  j["leg"] = leg.empty() ? json(nullptr) : json(leg);
-  j["key_point_m"] = has_key_point ? vec(key_point_m) : json(nullptr);
-  j["key_point_truth_m"] = has_key_point ? vec(key_point_truth_m) : json(nullptr);
-  j["key_point_error_m"] = has_key_point ? json(key_point_error_m) : json(nullptr);
-  j["objects_start"] = NamedPoses(object_names, object_start_m);
-  j["objects_final"] = NamedPoses(object_names, object_final_m);
-  j["corridor"] = {{"x_min_m", corridor.x_min_m}, {"x_max_m", corridor.x_max_m},
-                   {"half_width_m", corridor.half_width_m}};
-  j["tip_rms_error_m"] = has_tip_error ? json(tip_rms_error_m) : json(nullptr);
-  j["tip_max_error_m"] = has_tip_error ? json(tip_max_error_m) : json(nullptr);
-  j["ik_max_error_m"] = ik_max_error_m;
-  j["peak_abs_effort"] = peak_abs_effort;
-  j["peak_abs_reading"] = peak_abs_reading;
-  j["overload_triggered"] = overload_triggered;
-  if (overload_triggered) {
-    j["overload"] = {{"time_s", overload_time_s}, {"joint", overload_joint},
-                     {"effort", overload_effort}};
-  }
-  j["leg_at_stance"] = leg_at_stance;
-  j["attempts"] = attempts;
-  j["first_attempt_outcome"] = scenario::OutcomeName(first_attempt_outcome.value_or(outcome));
-  j["first_attempt_success"] = first_attempt_success;
-  j["shutdown"] = shutdown;
-  j["shutdown_joints"] = shutdown_joints;
-  j["robot_fell"] = robot_fell;
-  j["max_tilt_deg"] = max_tilt_deg;
-  j["torso_drift_m"] = torso_drift_m;
-  j["perception_hz"] = perception_hz;
-  j["perception_frames"] = perception_frames;
-  j["camera_frames"] = camera_frames;
-  if (!perception_failure.empty()) j["perception_failure"] = perception_failure;
-  j["gl_renderer"] = gl_renderer;
-  j["sim_time_s"] = sim_time_s;
-  j["wall_time_s"] = wall_time_s;
-  j["cpu_ms"] = cpu_ms;
-  if (!video.is_null()) j["video"] = video;
-  j["walk"] = walk.walked ? WalkJson(walk) : json(nullptr);
-  j["paper_path_clear"] = paper_path_clear;
-  j["model"] = model.is_null() ? json::object() : model;
-  j["provenance"] = provenance;
-  j["plant"] = plant;
-  j["controller_belief"] = controller_belief;
-  j["warnings"] = warnings;
-  j["guard_events"] = GuardJson(guard_events);
-  j["faults"] = FaultsJson(*this);
-  return j;
+  internal::JsonFields j;
+  VisitRecord(*this, j);
+  return j.out;
 }
 
 }  // namespace legi::experiment

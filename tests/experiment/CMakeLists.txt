@@ -5,3 +5,4 @@ legi_add_test(experiment_video_test SOURCES video_trial_test.cc LIBS legi_experi
 # walking: the gait alone, then 1 m walks on every surface in the simulation (tripod and wave)
 legi_add_test(experiment_walk_test SOURCES walk_test.cc LIBS legi_experiment)
 legi_add_test(experiment_plant_test SOURCES plant_trial_test.cc LIBS legi_experiment)
+legi_add_test(experiment_record_fields_test SOURCES record_fields_test.cc LIBS legi_experiment)

@@ -113,6 +113,37 @@ TEST_F(Walk, FeetOnTheGroundMoveTogetherAndTheWalkEndsAtStance) {
   }
 }
 
+// The walk is guarded as the manipulation is (control/goal_filter.h, the same GuardParams): near
+// a threshold the gait's clock slows by the manipulation's rule, so that a load that builds
+// while walking rises slowly rather than running past the threshold while its reading is a bus
+// cycle late; at the threshold the walk stops
+TEST_F(Walk, TheGaitsClockSlowsNearAThresholdByTheManipulationsRule) {
+  control::WalkParams p;
+  // the rule: real time below caution_frac (0.8) of the threshold, then the square of the
+  // share of the band left, never below min_feed (0.05)
+  EXPECT_DOUBLE_EQ(control::ClockFeed(0.5, p), 1.0);
+  EXPECT_NEAR(control::ClockFeed(0.9, p), 0.25, 1e-12);
+  EXPECT_DOUBLE_EQ(control::ClockFeed(0.99, p), p.min_feed);
+  control::WalkController w(*stance_, p);
+  control::BusReadings bus = control::BusReadings::Healthy(stance_->stance_q(), JointArray{});
+  const double dt = 0.01;
+  double t = 0;
+  w.Tick(t, bus);
+  w.Tick(t += dt, bus);
+  EXPECT_NEAR(w.clock_s(), dt, 1e-12);  // no load: the gait runs in real time
+  const int femur = JointIndex(2, 2);    // CR's femur, a stance leg at the start
+  for (double frac : {0.5, 0.9, 0.99}) {
+    const double before = w.clock_s();
+    bus.efforts[femur] = frac * p.threshold[2];
+    w.Tick(t += dt, bus);
+    EXPECT_NEAR((w.clock_s() - before) / dt, control::ClockFeed(frac, p), 1e-12) << frac;
+  }
+  EXPECT_TRUE(w.stopped_reason().empty());
+  bus.efforts[femur] = p.threshold[2];
+  w.Tick(t += dt, bus);
+  EXPECT_NE(w.stopped_reason().find("overload CR_femur"), std::string::npos) << w.stopped_reason();
+}
+
 TEST_F(Walk, AStrideBeyondTheLegsIsRefused) {
   control::WalkParams p;
   p.stride_m = 1.0;
@@ -173,7 +204,11 @@ WalkResult WalkOn(sim::Simulation& sim, const control::StanceController& stance,
   SwingTracking tracking(r);
   loop.Observe(&tracking);
   control::WalkController w(stance, p);
-  loop.Walk(w, w.duration_s() + 5);
+  // the guard may slow the gait's clock (near a threshold, and to keep every goal within the
+  // servos' profile speed): a walk is allowed twice its planned time
+  const double t0 = sim.time();
+  loop.Walk(w, 2 * w.duration_s() + 5);
+  std::printf("walk %.1f s, %.1f s planned\n", sim.time() - t0, w.duration_s());
   loop.Stand(0.5);
   const sim::TorsoPose end = sim.Torso();
   const Eigen::Vector3d d = end.position - start.position;
@@ -221,7 +256,7 @@ TEST_F(Walk, SwingingTipsFollowTheirCurvesInFreeAir) {
     p.speed_m_s = gait == control::Gait::kTripod ? 0.08 : 0.03;
     p.distance_m = 0.4;
     control::WalkController w(*stance_, p);
-    loop.Walk(w, w.duration_s() + 5);
+    loop.Walk(w, 2 * w.duration_s() + 5);  // the guard may slow the gait's clock (WalkOn)
     std::printf("%s in free air: swing tips max %.1f mm rms %.1f mm\n", control::GaitName(gait),
                 r.swing_max_error_m * 1000, r.swing_rms_error_m * 1000);
     EXPECT_EQ(w.stopped_reason(), "completed");

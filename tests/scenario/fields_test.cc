@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "legi/common/error.h"
+#include "generated_docs.h"
 #include "test_util.h"
 
 namespace legi::scenario {
@@ -106,30 +107,8 @@ TEST(Fields, TheEffectiveScenarioReadsBackToItself) {
 // docs/scenario.md's tables of these sections are the ones their declarations make.
 // LEGI_REGENERATE_DOCS=1 rewrites them in place (then review the diff).
 TEST(Fields, TheDocsHoldTheDeclaredTables) {
-  const std::string path = test::Source("docs/scenario.md");
-  std::string text;
-  {
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
-  const char* regenerate = std::getenv("LEGI_REGENERATE_DOCS");
-  std::string out = text;
-  for (const auto& [name, table] : DocumentedFieldTables()) {
-    const std::string open = "<!-- fields: " + name + " -->\n", close = "<!-- end fields -->";
-    const size_t at = out.find(open);
-    ASSERT_NE(at, std::string::npos) << path << " has no " << open;
-    const size_t from = at + open.size(), to = out.find(close, from);
-    ASSERT_NE(to, std::string::npos) << path << ": " << open << " is not closed";
-    if (regenerate && *regenerate) {
-      out.replace(from, to - from, table);
-    } else {
-      EXPECT_EQ(out.substr(from, to - from), table)
-          << path << ", section " << name << ": run LEGI_REGENERATE_DOCS=1 on this test";
-    }
-  }
-  if (regenerate && *regenerate && out != text) std::ofstream(path) << out;
+  test::ExpectGeneratedSections(test::Source("docs/scenario.md"), DocumentedFieldTables(),
+                                "build/tests/scenario/scenario_fields_test");
 }
 
 }  // namespace

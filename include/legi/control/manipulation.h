@@ -13,13 +13,14 @@
 #include <vector>
 
 #include "legi/common/robot_layout.h"
+#include "legi/control/goal_filter.h"
 #include "legi/control/stance.h"
 #include "legi/legipulation/sequence.h"
 #include "legi/scenario/robot_config.h"
 
 namespace legi::control {
 
-struct ManipulationParams {
+struct ManipulationParams : GuardParams {
   double shift_s = 1.0;    // second: torso shift before the legs move
   double unshift_s = 1.0;  // second: torso back to the middle at the end
   // tip speed and acceleration of the return to stance; the behaviour's own segments run at
@@ -53,22 +54,14 @@ struct ManipulationParams {
   //   servo of the robot, and a reading at or over its threshold there is recorded
   //   (guard_events); the unshift never leans on a leg whose servo reports a hardware error
   //   (it takes the torso over the legs that still carry it).
-  double caution_frac = 0.8;
-  double min_feed = 0.05;
+  // (caution_frac and min_feed: GuardParams, goal_filter.h)
   bool watch_supporting = true;
   std::array<double, kJointsPerLeg> supporting_threshold = kPaperLegThresholds;  // effort
   double back_off_m = 0.03;  // metre
   double stall_cap_frac = 1.03;
   scenario::ServoConfig servo{};
   double return_lift_m = 0.06;                 // metre: how far a returning tip rises first
-  // radian per second: the fastest a goal may move. Near awkward configurations a bounded
-  // tip speed can still ask for joint speeds beyond the servo (2.36 rad/s at no load); the
-  // trajectory's clock then slows so that no goal moves faster than this.
-  double max_joint_speed_radps = 1.2;
-  // radian per second squared: the fastest a goal's speed may change (about ten times what the
-  // tip's own acceleration asks of a joint)
-  double max_joint_accel_radps2 = 30.0;
-  double feedforward_time_constant_s = 0.03;  // second: low pass on the fed-forward velocity
+  // the goals' speed, acceleration and feedforward: GuardParams (goal_filter.h), as the walk's
   // The servos' position loop is proportional only: a load (the lifted leg's own weight, up to
   // about 2000 on the effort scale) holds each joint short of its goal by torque / gain (several
   // centimetres at the tip). The manipulating legs' goals are trimmed by the integral of what the
@@ -182,7 +175,6 @@ class ManipulationController {
   bool CheckFault(double t, const BusReadings& bus);     // true: the motion was abandoned
   void AdvancePhase(double t, const BusReadings& bus);
   JointArray GoalsAt(double clock, ControlOutput* out, double* err);
-  double FastestGoal(const JointArray& goals, const BusReadings& bus, double dt) const;
   void LimitGoals(const BusReadings& bus, double dt, bool aborted, ControlOutput* out);
   void FeedForward(const BusReadings& bus, double dt, bool aborted, ControlOutput* out);
   void CapLoad(const BusReadings& bus, ControlOutput* out) const;
@@ -211,12 +203,10 @@ class ManipulationController {
   std::array<int, kJoints> silent_cycles_{};
   std::array<bool, kJoints> known_errors_{};  // hardware errors already there at the first cycle
 
-  JointArray last_goals_{};
+  GoalFilter filter_;  // the goals' speed and acceleration limits, their feedforward
   ControlOutput out_;  // the last Tick's
   double last_t_ = -1;
   double clock_ = 0;  // second: the trajectories' own time within the current phase
-  JointArray ff_velocity_{};  // radian per second: low-passed goal velocity (feedforward)
-  JointArray goal_speed_{};   // radian per second: how fast each goal moved last cycle
   JointArray trim_{};         // radian: integral trim of the manipulating legs' goals
   double max_ik_error_m_ = 0;
 };

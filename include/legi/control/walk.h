@@ -22,8 +22,13 @@
 //   beyond every step in flight.
 // - After the ramp down, each leg takes one more step, onto its stance tip, and then no more: the
 //   walk ends with the robot at its stance.
-// - Any servo reading at or over its threshold stops the walk: the gait freezes where it is, the
-//   swinging tips are lowered onto the ground over settle_s, and the walk ends.
+// - The walk is guarded as the manipulation is (goal_filter.h, the same GuardParams): near its
+//   threshold on any servo the gait's clock slows, down to min_feed of real time; the goals'
+//   speed and acceleration are limited and their velocity is fed forward low passed.
+// - Any servo reading at or over its threshold stops the walk with the manipulation's reaction:
+//   every goal is set where its encoder reads, nothing fed forward, so that the load falls at
+//   once; the legs on the ground hold there, the swinging tips are lowered onto the ground from
+//   where they are over settle_s, and the walk ends.
 //
 // Sees only what the real robot's controller would: the servos' readings and the URDF.
 #pragma once
@@ -33,6 +38,7 @@
 #include <string>
 
 #include "legi/common/robot_layout.h"
+#include "legi/control/goal_filter.h"
 #include "legi/control/manipulation.h"
 #include "legi/control/stance.h"
 #include "legi/scenario/scenario.h"
@@ -47,8 +53,9 @@ Gait GaitFromName(const std::string& name);
 
 // The walk's figures as a scenario gives them (scenario::WalkSpec, whose fields, defaults and
 // rules are declared once in scenario/fields.cc: gait, distance_m, speed_m_s, stride_m,
-// step_height_m), and the controller's own.
-struct WalkParams : scenario::WalkSpec {
+// step_height_m), the guard's (GuardParams, shared with the manipulation) and the controller's
+// own.
+struct WalkParams : scenario::WalkSpec, GuardParams {
   double ramp_cycles = 1.0;     // gait cycles to reach the cruise speed, and to stop
   // effort: a reading at or over it on any joint stops the walk (the manipulation's supporting
   // threshold, the paper's 3200)
@@ -59,7 +66,7 @@ struct WalkParams : scenario::WalkSpec {
 // One cycle of the walk.
 struct WalkOutput {
   JointArray goals{};             // radian
-  JointArray goal_velocity{};     // radian per second: the goals' own rate, fed forward
+  JointArray goal_velocity{};     // radian per second: the goals' rate, low passed, fed forward
   PerLeg<Eigen::Vector3d> tips;   // desired tips, body frame, metre
   PerLeg<bool> swing{};           // the leg is in the air
   double ik_error_m = 0;          // worst IK position error this cycle
@@ -71,8 +78,10 @@ class WalkController {
   // beyond the legs' stance circles).
   WalkController(const StanceController& stance, const WalkParams& params);
 
-  // one control cycle at time t (second, from the start of the walk)
+  // one control cycle at time t (second, from the start of the walk); the gait runs on its own
+  // clock (clock_s()), which the guard slows near a threshold
   WalkOutput Tick(double t, const BusReadings& bus);
+  double clock_s() const { return clock_; }
 
   bool done() const { return done_; }
   // "" while walking; "completed"; or why it stopped: "overload <joint> (<effort>)"
@@ -83,7 +92,7 @@ class WalkController {
   double period_s() const { return period_; }          // a gait cycle
   double stance_s() const { return stance_; }          // a leg's stance in it
   double swing_s() const { return period_ - stance_; } // a leg's swing
-  double duration_s() const { return end_; }           // the whole walk, to the stance again
+  double duration_s() const { return end_; }  // the whole walk to the stance, on the gait's clock
   // the body's commanded travel from the start to time t (metre), in the plan as it stands
   double Travel(double t) const;
   // the body's travel so far as the stance legs' encoders see it (metre)
@@ -99,6 +108,9 @@ class WalkController {
   void Replan(double t);
   // the cruise's length, and with it when the speed is back to 0 and when the walk ends
   void SetCruise(double cruise_s);
+  WalkOutput Stop(double t, const BusReadings& bus);  // the overload's cycle
+  void Step(double dt, const BusReadings& bus, WalkOutput* out);  // walking
+  void Settle(double t, WalkOutput* out);                         // after a stop
 
   const StanceController& stance_ctl_;
   WalkParams params_;
@@ -107,8 +119,11 @@ class WalkController {
   bool done_ = false;
   std::string stopped_;
   double stopped_at_ = -1;                // second: when the walk stopped (overload)
-  PerLeg<Eigen::Vector3d> frozen_;       // the tips when it stopped
-  JointArray last_goals_{};
+  PerLeg<Eigen::Vector3d> frozen_;       // the tips when it stopped (encoders, URDF)
+  PerLeg<bool> stop_swing_{};            // the legs in the air then
+  JointArray held_{};                    // the joints' positions then
+  GoalFilter filter_;  // the goals' speed and acceleration limits, their feedforward
+  double clock_ = 0;   // second: the gait's time
   double last_t_ = 0;
   bool started_ = false;
   PerLeg<Eigen::Vector3d> last_measured_;
