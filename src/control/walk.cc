@@ -45,7 +45,11 @@ WalkController::WalkController(const StanceController& stance, const WalkParams&
     : stance_ctl_(stance),
       params_(params),
       offset_(Offsets(GaitFromName(params.gait))),
+      direction_(params.direction.normalized()),
       filter_(params) {
+  if (!(params.direction.norm() > 1e-9) || !direction_.allFinite()) {
+    throw std::invalid_argument("direction must be a non-zero vector in the ground plane");
+  }
   auto positive = [](double v, const char* key) {
     if (!(v > 0) || !std::isfinite(v)) {
       throw std::invalid_argument(std::string(key) + " must be above zero");
@@ -69,8 +73,9 @@ WalkController::WalkController(const StanceController& stance, const WalkParams&
   // every leg reaches both ends of its stance circle and the swing's apex
   const JointArray& q0 = stance.stance_q();
   for (int leg = 0; leg < kLegs; ++leg) {
-    for (const Eigen::Vector3d& d : {Eigen::Vector3d(params.stride_m / 2, 0, 0),
-                                    Eigen::Vector3d(-params.stride_m / 2, 0, 0),
+    const Eigen::Vector2d half = params.stride_m / 2 * direction_;
+    for (const Eigen::Vector3d& d : {Eigen::Vector3d(half.x(), half.y(), 0),
+                                    Eigen::Vector3d(-half.x(), -half.y(), 0),
                                     Eigen::Vector3d(0, 0, params.step_height_m)}) {
       PerLeg<Eigen::Vector3d> tips = stance.stance_tips();
       tips[leg] += d;
@@ -86,6 +91,10 @@ WalkController::WalkController(const StanceController& stance, const WalkParams&
       }
     }
   }
+}
+
+Eigen::Vector3d WalkController::Along(double s, double z) const {
+  return {direction_.x() * s, direction_.y() * s, z};
 }
 
 double WalkController::Travel(double t) const {
@@ -116,16 +125,17 @@ Eigen::Vector3d WalkController::LegOffset(int leg, double t, bool* swing) const 
     // forward: a jump in it is a jump in the servos' current)
     if (std::abs(touch - lift) < kStillM) {  // nothing to step (after the stop): the leg stays
       *swing = false;
-      return {lift, 0, 0};
+      return Along(lift, 0);
     }
     const double s = SmoothStep((t - ts) / tw);
     *swing = true;
     const double up = 4.0 / 3.0 * params_.step_height_m;  // the cubic peaks at 3/4 of it
     const trajectory::Bezier curve({{lift, 0, 0}, {lift, 0, up}, {touch, 0, up}, {touch, 0, 0}});
-    return curve.Evaluate(s);
+    const Eigen::Vector3d c = curve.Evaluate(s);  // along the walk's direction, and up
+    return Along(c.x(), c.z());
   }
   *swing = false;
-  return {stance_x(ts + tw, t), 0, 0};  // since the touch-down at ts + tw
+  return Along(stance_x(ts + tw, t), 0);  // since the touch-down at ts + tw
 }
 
 PerLeg<Eigen::Vector3d> WalkController::TipsAt(double t, PerLeg<bool>* swing) const {
@@ -145,7 +155,7 @@ void WalkController::Odometry(const PerLeg<Eigen::Vector3d>& measured,
   int n = 0;
   for (int leg = 0; leg < kLegs; ++leg) {
     if (swing[leg] || last_swing_[leg]) continue;
-    sum += measured[leg].x() - last_measured_[leg].x();
+    sum += (measured[leg] - last_measured_[leg]).head<2>().dot(direction_);
     ++n;
   }
   if (n > 0) odometry_m_ -= sum / n;

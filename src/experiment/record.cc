@@ -94,7 +94,9 @@ json WalkJson(const TrialRecord::Walk& w) {
           {"max_lane_offset_m", w.max_lane_offset_m},
           {"goal_error_m", w.goal_error_m},
           {"in_lane", w.in_lane},
-          {"reached_goal", w.reached_goal}};
+          {"reached_goal", w.reached_goal},
+          {"plan", w.plan},
+          {"offset_m", w.offset_m}};
 }
 
 json GuardJson(const std::vector<TrialRecord::GuardEvent>& events) {

@@ -252,8 +252,14 @@ void VisitAfter(const TrialRecord& r, RecordVisitor& v) {
            "`max_lane_offset_m` (the torso centre's largest distance from the line ahead of it "
            "at the trial's start, while walking), `goal_error_m` (the torso centre's distance at "
            "the end from the goal, `walk.distance_m` along that line), `in_lane` "
-           "(`max_lane_offset_m <= lane_m`) and `reached_goal` (`goal_error_m <= 0.05`)"},
-          r.walk.walked ? WalkJson(r.walk) : json(nullptr));
+           "(`max_lane_offset_m <= lane_m`) and `reached_goal` (`goal_error_m <= 0.05`); and "
+           "its path (with `walk.around`, planned from a look before the walk, "
+           "[outcomes.md](outcomes.md#the-walk-and-the-feets-path)): `plan` (what it did and "
+           "why: straight, or aside, ahead and back to the line; `\"\"` without `walk.around`) "
+           "and `offset_m` (its sideways step, metre, left positive; 0 when straight). When the "
+           "plan finds no way past within the lane the robot does not walk: the block then "
+           "holds `plan` and zeros"},
+          r.walk.walked || !r.walk.plan.empty() ? WalkJson(r.walk) : json(nullptr));
   v.Field({"warnings", "string",
            "MuJoCo warnings, `\"\"` when none (a warning while stepping ends the trial as a run "
            "error)"},

@@ -12,6 +12,7 @@
 #include "legi/kinematics/leg_chain.h"
 #include "legi/media/trial_video.h"
 #include "legi/mission/mission.h"
+#include "legi/mission/walk_path.h"
 #include "legi/perception/obstacle_detector.h"
 #include "legi/sensor/depth_camera.h"
 #include "observers/fault_schedule.h"
@@ -50,14 +51,17 @@ class TrialRun {
   void Settle();
   void StandLooking();
   void Look();
-  // one manipulation on what perception reported; false when there is to be no other
-  bool Attempt(int attempt);
+  // one manipulation on what perception reported; false when there is to be no other.
+  // for_walk: on the look before the walk, a box in the walk's way though out of the corridor
+  bool Attempt(int attempt, bool for_walk = false);
+  mission::WalkPath PlanTheWalk();  // a look, and the walk's path from it
   void RecordFirstAttempt(const control::ManipulationController& ctl,
                           const std::vector<int>& legs);
   void RecordAttemptEnd(const control::ManipulationController& ctl, const std::vector<int>& legs,
                         double t0);
   void Observe();
   void Walk();
+  void MeasureWalk(const sim::TorsoPose& from);
   void EnsureLog();  // run --log: the time series, from the first manipulation or walk on
   void Finish();
   // the outcome from the physics now: after the first attempt (final false) and at the end;
@@ -95,6 +99,8 @@ class TrialRun {
   int in_path_at_end_ = -1;  // the nearest obstacle in the corridor at the end, -1 when none
   bool manipulated_ = false;
   bool last_fault_abort_ = false;
+  bool walk_refused_ = false;
+  bool may_retry_ = true;  // the mission allows another attempt after the last one  // the scenario's walk was not made: no way past within the lane
   double drift_ = 0;  // metre: the torso's horizontal displacement before any walk
 };
 
@@ -193,13 +199,13 @@ void TrialRun::Look() {
   }
 }
 
-bool TrialRun::Attempt(int attempt) {
-  if (attempt > 0) {  // a fresh look while the obstacle is still in the path
+bool TrialRun::Attempt(int attempt, bool for_walk) {
+  if (attempt > 0 && !for_walk) {  // a fresh look while the obstacle is still in the path
     StandLooking();
   }
   const auto& latest = perception_.Latest();
   // the decision: the look's detection and the bus as the controller last read it
-  const mission::Act act = mission_.Decide(latest, ReadBus(sim_));
+  const mission::Act act = mission_.Decide(latest, ReadBus(sim_), for_walk);
   if (!act.act) {
     if (!act.why_not.empty()) r_.note = act.why_not;
     return false;
@@ -233,7 +239,8 @@ bool TrialRun::Attempt(int attempt) {
   mission::AttemptEnd end;
   end.overload = ctl.overload().has_value();
   end.fault_joint = ctl.fault() ? ctl.fault()->joint : -1;
-  return mission_.Retry(attempt, end, ReadBus(sim_));
+  may_retry_ = mission_.Retry(attempt, end, ReadBus(sim_));
+  return may_retry_;
 }
 
 // the leg and the key point of the first attempt, and the true key point it stands for
@@ -301,7 +308,7 @@ scenario::Outcome TrialRun::ScoreNow(bool final, std::vector<std::array<double, 
   in.obstacle_at_end = in_path >= 0;
   in.manipulated = !final || manipulated_;
   in.detected = !final || r_.detected;
-  in.walked = final && r_.walk.walked;
+  in.walked = final && (r_.walk.walked || walk_refused_);
   in.walk_contact = r_.walk.obstacle_contact;
   in.walk_complete =
       r_.walk.stopped_reason == "completed" && r_.walk.reached_goal && r_.walk.in_lane;
@@ -319,39 +326,78 @@ void TrialRun::EnsureLog() {
   loop_.Observe(log_.get());
 }
 
-// the scenario's walk, straight ahead from where the robot stands, and what it did
+// the scenario's walk from where the robot stands: a look first, the path planned from what it
+// shows (mission/walk_path.h: straight, or aside within the lane, past and back), each straight
+// part walked in turn
 void TrialRun::Walk() {
   std::string why;
   if (!mission_.ShouldWalk(ReadBus(sim_), &why)) {
     if (!why.empty()) r_.note = why;
     return;
   }
+  mission::WalkPath path = s_.walk.around ? PlanTheWalk() : mission::StraightWalk(s_.walk);
+  // a box the walk cannot pass within its lane: the behaviour again while the mission allows
+  // (the box may still be within the legs' reach), then a fresh look and plan
+  while (!path.passable && may_retry_ && mission_.LookBefore(r_.attempts)) {
+    const int before = r_.attempts;
+    Attempt(r_.attempts, true);
+    if (r_.attempts == before) break;  // not acted on
+    Observe();
+    path = PlanTheWalk();
+  }
   TrialRecord::Walk& w = r_.walk;
+  w.plan = path.why;
+  w.offset_m = path.offset_m;
+  if (!path.passable) {  // the walk the scenario asks for is not made: blocked, at stance
+    walk_refused_ = true;
+    r_.note = path.why;
+    return;
+  }
   w.walked = true;
   w.gait = s_.walk.gait;
   w.commanded_m = s_.walk.distance_m;
-  control::WalkController ctl(stance_, WalkParamsOf(s_));
-  EnsureLog();
   w.lane_m = s_.walk.lane_m;
+  EnsureLog();
   WalkWatch watch(sim_, w, start_);
   loop_.Observe(&watch);
   const sim::TorsoPose from = sim_.Torso();
   const double t0 = sim_.time();
   watch.walking = true;
-  // the odometry may stretch the cruise (Replan: up to twice the distance)
-  const double longest = 2 * s_.walk.distance_m / s_.walk.speed_m_s + 3 * ctl.period_s();
-  loop_.Walk(ctl, std::max(ctl.duration_s(), longest) + o_.max_motion_s);
+  w.stopped_reason = "completed";
+  for (const mission::WalkLeg& leg : path.legs) {
+    control::WalkParams p = WalkParamsOf(s_);
+    p.distance_m = leg.distance_m;
+    p.direction = leg.direction;
+    control::WalkController ctl(stance_, p);
+    // the odometry may stretch the cruise (Replan: up to twice the distance)
+    const double longest = 2 * p.distance_m / p.speed_m_s + 3 * ctl.period_s();
+    loop_.Walk(ctl, std::max(ctl.duration_s(), longest) + o_.max_motion_s);
+    w.stopped_reason = ctl.stopped_reason();
+    if (w.stopped_reason != "completed") break;  // an overload stops the whole walk
+  }
   watch.walking = false;
   loop_.Unobserve(&watch);
   w.duration_s = sim_.time() - t0;
   loop_.Stand(o_.walk_settle_s);
+  MeasureWalk(from);
+}
+
+// walk.around: a look, and the walk's path from what it shows
+mission::WalkPath TrialRun::PlanTheWalk() {
+  StandLooking();  // what lies ahead now, as the robot sees it
+  return mission::PlanWalk(kin_, stance_.stance_q(), perception_.Latest(), s_.walk,
+                           s_.perception.workspace);
+}
+
+// where the walk took the torso, against its goal and lane, and what it cost
+void TrialRun::MeasureWalk(const sim::TorsoPose& from) {
+  TrialRecord::Walk& w = r_.walk;
   const sim::TorsoPose to = sim_.Torso();
   const std::array<double, 3> moved =
       ToBody({to.position.x(), to.position.y(), to.yaw_rad}, from);
   w.distance_m = moved[0];
   w.lateral_drift_m = moved[1];
   w.heading_drift_deg = moved[2] * 180 / M_PI;
-  w.stopped_reason = ctl.stopped_reason();
   // the feet's path: the goal straight ahead of the torso at start, and the lane about that line
   const std::array<double, 3> end = ToBody({to.position.x(), to.position.y(), to.yaw_rad}, start_);
   w.goal_error_m = std::hypot(end[0] - s_.walk.distance_m, end[1]);

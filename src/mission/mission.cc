@@ -41,9 +41,9 @@ std::string Mission::Overloaded(const control::BusReadings& bus) const {
 }
 
 Act Mission::Decide(const std::optional<perception::Detection>& latest,
-                    const control::BusReadings& bus) const {
+                    const control::BusReadings& bus, bool for_walk) const {
   Act a;
-  if (!latest || !latest->detected || !InPath(*latest)) return a;
+  if (!latest || !latest->detected || (!for_walk && !InPath(*latest))) return a;
   if (const std::string over = Overloaded(bus); !over.empty()) {
     a.why_not = "not acted: " + over + " (at or over its threshold)";
     return a;

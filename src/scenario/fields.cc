@@ -67,6 +67,13 @@ void VisitWalk(WalkSpec& w, FieldVisitor& v) {
            {"metre", "the lane: the torso centre's largest offset from the line ahead of the "
                      "robot at start (its heading then) for the walk to count; beyond it the "
                      "walk left its lane and the trial is `blocked`"});
+  v.Bool("around", &w.around,
+         {"boolean",
+          "on: the robot looks before it walks and plans its path from what it sees "
+          "([outcomes.md](outcomes.md#the-walk-and-the-feets-path)): straight when the legs' "
+          "path is clear, else a step aside within the lane, past and back to the line; a box "
+          "it cannot pass is pushed again while `attempts` allow, else the walk is not made "
+          "(`blocked`). Off: straight ahead, unseen"});
 }
 
 void VisitExpect(Expect& e, FieldVisitor& v) {

@@ -293,6 +293,36 @@ void Walk::ExpectStraightOnEverySurface(const control::WalkParams& p) {
   }
 }
 
+// The walk takes a direction (OpenSHC's linear velocity command): sideways, every foot on the
+// ground moves together the opposite way, steps are placed along it, and the robot in the
+// simulation goes that way without turning
+TEST_F(Walk, ASidewaysWalkMovesTheFeetAcrossAndTheRobotSideways) {
+  control::WalkParams p;
+  p.distance_m = 0.1;
+  p.direction = Eigen::Vector2d(0, 1);  // left
+  control::WalkController w(*stance_, p);
+  const double dt = 0.01;
+  for (double t = 0; t + dt < w.duration_s(); t += dt) {
+    PerLeg<bool> s0, s1;
+    const PerLeg<Eigen::Vector3d> a = w.TipsAt(t, &s0), b = w.TipsAt(t + dt, &s1);
+    for (int leg = 0; leg < kLegs; ++leg) {
+      const Eigen::Vector3d d = b[leg] - a[leg];
+      ASSERT_NEAR(d.x(), 0, 1e-12) << "t=" << t << " leg " << kLegNames[leg];
+      if (s0[leg] || s1[leg]) continue;
+      EXPECT_NEAR(-d.y(), w.Travel(t + dt) - w.Travel(t), 1e-9) << "t=" << t;
+    }
+  }
+  auto sim = MakeSim("carpet");
+  const WalkResult r = WalkOn(*sim, *stance_, p, servo_.bus_period_s);
+  EXPECT_EQ(r.stopped, "completed");
+  EXPECT_NEAR(r.lateral_m, 0.1, 0.02) << "0.1 m to the left commanded";
+  EXPECT_NEAR(r.forward_m, 0, 0.02);
+  EXPECT_LT(std::abs(r.heading_deg), 3.0);
+  control::WalkParams zero = p;
+  zero.direction = Eigen::Vector2d::Zero();
+  EXPECT_THROW(control::WalkController(*stance_, zero), std::invalid_argument);
+}
+
 TEST_F(Walk, OneMetreOfTripodOnEverySurface) {
   ExpectStraightOnEverySurface(control::WalkParams());  // tripod, 0.08 m/s
 }

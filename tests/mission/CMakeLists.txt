@@ -14,3 +14,4 @@ add_test(NAME mission/Isolation.CheckSeesASimulationWhereThereIsOne
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/isolation.sh --expect-reach
                  $<TARGET_FILE:control_test> ${PROJECT_SOURCE_DIR}/include/legi/sim/world.h
                  ${CMAKE_CXX_COMPILER} ${mission_includes})
+legi_add_test(mission_walk_path_test SOURCES walk_path_test.cc LIBS legi_mission)

@@ -7,6 +7,8 @@
 //   5/6: one leg at a time, CR BR AR CL BL AL). The body speed ramps up from rest and down to
 //   rest over `ramp_cycles` gait cycles (a smooth step), and every stance tip moves backwards in
 //   the body frame at that speed, so that no two feet on the ground slip against each other.
+// - The body walks along `direction` (body frame, forward by default) without turning: the
+//   stance tips move the opposite way and every step is placed along it.
 // - Each step is placed on the leg's stance circle: a tip touches down ahead of its stance tip by
 //   half the body's travel during the stance to come, and lifts off behind it by half the travel
 //   of the stance it ends (the stride at cruise: the circle's diameter). The legs standing at the
@@ -61,6 +63,10 @@ struct WalkParams : scenario::WalkSpec, GuardParams {
   // threshold, the paper's 3200)
   std::array<double, kJointsPerLeg> threshold = kPaperLegThresholds;
   double settle_s = 0.5;        // second: lowering the swinging tips after a stop
+  // the body's direction of travel, body frame (x forward, y left; made a unit vector): the
+  // robot walks along it without turning, every stance tip moving the opposite way (OpenSHC's
+  // linear velocity command; a path of several straight legs is several walks)
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();
 };
 
 // One cycle of the walk.
@@ -102,7 +108,10 @@ class WalkController {
   double offset(int leg) const { return offset_[leg]; }
 
  private:
-  // one leg's tip relative to its stance tip at time t (x forward, z up), and whether it swings
+  // s along the walk's direction, z up, in the body frame
+  Eigen::Vector3d Along(double s, double z) const;
+  // one leg's tip relative to its stance tip at time t (along the direction, z up), and
+  // whether it swings
   Eigen::Vector3d LegOffset(int leg, double t, bool* swing) const;
   void Odometry(const PerLeg<Eigen::Vector3d>& measured, const PerLeg<bool>& swing);
   void Replan(double t);
@@ -116,6 +125,7 @@ class WalkController {
   WalkParams params_;
   double period_ = 0, stance_ = 0, ramp_ = 0, cruise_ = 0, stop_ = 0, end_ = 0;
   PerLeg<double> offset_{};
+  Eigen::Vector2d direction_;  // unit
   bool done_ = false;
   std::string stopped_;
   double stopped_at_ = -1;                // second: when the walk stopped (overload)

@@ -105,6 +105,10 @@ struct TrialRecord {
     double goal_error_m = 0;        // metre: the torso centre's distance from the goal at the end
     bool in_lane = false;           // max_lane_offset_m <= lane_m
     bool reached_goal = false;      // goal_error_m <= 0.05
+    // the path planned from the look before the walk (mission/walk_path.h): what it did and why,
+    // and its sideways step (metre, left positive; 0 for a straight walk)
+    std::string plan;
+    double offset_m = 0;
   } walk;
   // the paper's criterion alone: no obstacle in the path corridor at the end, whatever a walk did
   bool paper_path_clear = false;

@@ -55,9 +55,11 @@ class Mission {
   // is the box perception reported in the reachable path?
   bool InPath(const perception::Detection& d) const;
 
-  // act on the newest detection of the look, with the bus as last read?
-  Act Decide(const std::optional<perception::Detection>& latest,
-             const control::BusReadings& bus) const;
+  // act on the newest detection of the look, with the bus as last read? for_walk: the box is
+  // in the walk's way (mission/walk_path.h found no way past it), whether or not it is in the
+  // path corridor
+  Act Decide(const std::optional<perception::Detection>& latest, const control::BusReadings& bus,
+             bool for_walk = false) const;
 
   // after attempt k (from 0) ended so: another look and attempt? Not after an overload (the
   // obstacle is too heavy for the leg: the paper's behaviour), not after a servo fault whose

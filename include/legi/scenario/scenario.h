@@ -116,6 +116,7 @@ struct WalkSpec {
   double stride_m = 0.08;       // metre: a stance tip's travel per step
   double step_height_m = 0.04;  // metre: the swing's apex
   double lane_m = 0.10;         // metre: the torso centre's largest offset from the line ahead
+  bool around = false;          // plan the walk around what a look before it shows
 };
 
 struct Scenario {

@@ -1,0 +1,156 @@
+#include "legi/mission/walk_path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace legi::mission {
+namespace {
+
+struct Interval {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void Add(double v) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool Overlaps(const Interval& o, double shift) const {
+    return lo + shift < o.hi && o.lo < hi + shift;
+  }
+};
+
+// the box's footprint on the floor, body frame: its extent across (y) and along (x) the path
+void Footprint(const perception::Box& b, Interval* across, Interval* along) {
+  const Eigen::Vector3d f = b.Forward() * b.size_m.x() / 2, l = b.Left() * b.size_m.y() / 2;
+  for (double i : {-1.0, 1.0}) {
+    for (double j : {-1.0, 1.0}) {
+      const Eigen::Vector3d c = b.center_m + i * f + j * l;
+      across->Add(c.y());
+      along->Add(c.x());
+    }
+  }
+}
+
+// What of the robot, at its stance, lies lower than `height` above the floor, across the path
+// (body y): each leg's links (the chain from its mount through its joints to the tip, sampled),
+// and the torso when the obstacle reaches its underside. A leg carries its bands along as it
+// walks, for its steps stay on its line.
+std::vector<Interval> LowBands(const kinematics::RobotKinematics& kin, const JointArray& q,
+                               double floor_z, double height, double margin, double* rear_x) {
+  std::vector<Interval> bands;
+  *rear_x = 0;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const kinematics::LegChain& chain = kin.leg(leg);
+    const kinematics::LegFrames fr = chain.Frames(kinematics::LegSlice(q, leg));
+    std::vector<Eigen::Vector3d> points = {chain.mount().translation()};
+    for (const auto& j : fr.joint) points.push_back(j.translation());
+    points.push_back(fr.tip.translation());
+    *rear_x = std::min(*rear_x, fr.tip.translation().x());
+    Interval band;
+    for (size_t i = 0; i + 1 < points.size(); ++i) {
+      for (int k = 0; k <= 20; ++k) {
+        const Eigen::Vector3d p = points[i] + (points[i + 1] - points[i]) * (k / 20.0);
+        if (p.z() - floor_z <= height + margin) band.Add(p.y());
+      }
+    }
+    if (band.lo <= band.hi) bands.push_back({band.lo - margin, band.hi + margin});
+  }
+  const Eigen::Vector3d torso = kin.torso_center(), half = kin.torso_half_extents();
+  if (torso.z() - half.z() - floor_z <= height + margin) {
+    bands.push_back({torso.y() - half.y() - margin, torso.y() + half.y() + margin});
+  }
+  return bands;
+}
+
+bool Clear(const std::vector<Interval>& bands, const Interval& box, double offset) {
+  for (const Interval& b : bands) {
+    if (b.Overlaps(box, offset)) return false;
+  }
+  return true;
+}
+
+WalkLeg Leg(double x, double y) {
+  WalkLeg l;
+  l.distance_m = std::hypot(x, y);
+  l.direction = Eigen::Vector2d(x, y) / l.distance_m;
+  return l;
+}
+
+}  // namespace
+
+WalkPath StraightWalk(const scenario::WalkSpec& walk) {
+  WalkPath path;
+  path.legs = {Leg(walk.distance_m, 0)};
+  return path;
+}
+
+WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stance_q,
+                  const std::optional<perception::Detection>& look, const scenario::WalkSpec& walk,
+                  const scenario::Workspace& seen, const PathMargins& m) {
+  WalkPath path;
+  const double distance = walk.distance_m;
+  if (!look || !look->detected) {
+    path.legs = {Leg(distance, 0)};
+    path.why = "straight: nothing seen ahead";
+    return path;
+  }
+  const perception::Box& box = look->box;
+  Interval across, along;
+  Footprint(box, &across, &along);
+  // cut by the edge of what perception sees: the box may go on beyond it
+  constexpr double kOn = std::numeric_limits<double>::infinity();
+  if (across.lo <= seen.y_min_m + m.edge_m) across.lo = -kOn;
+  if (across.hi >= seen.y_max_m - m.edge_m) across.hi = kOn;
+  if (along.hi >= seen.x_max_m - m.edge_m) along.hi = kOn;
+  const double floor_z = box.center_m.z() - box.size_m.z() / 2;
+  double rear_x = 0;
+  const std::vector<Interval> bands =
+      LowBands(kin, stance_q, floor_z, box.size_m.z(), m.legs_m, &rear_x);
+  char text[256];
+  if (Clear(bands, across, 0)) {
+    path.legs = {Leg(distance, 0)};
+    std::snprintf(text, sizeof text,
+                  "straight: the box seen at (%.2f, %.2f) m, %.0f mm high, clears the legs",
+                  box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000);
+    path.why = text;
+    return path;
+  }
+  // the smallest sideways step within the lane that clears it, left or right
+  const double most = walk.lane_m - m.lane_m;
+  double best = std::numeric_limits<double>::quiet_NaN();
+  for (double d = m.step_m; d <= most + 1e-9 && std::isnan(best); d += m.step_m) {
+    if (Clear(bands, across, d)) best = d;
+    else if (Clear(bands, across, -d)) best = -d;
+  }
+  if (std::isnan(best)) {
+    path.passable = false;
+    std::snprintf(text, sizeof text,
+                  "no way past the box seen at (%.2f, %.2f) m, %.0f mm high, within the lane "
+                  "(%.2f m): it stays in the legs' path",
+                  box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000, walk.lane_m);
+    path.why = text;
+    return path;
+  }
+  path.offset_m = best;
+  // aside, ahead until the rear legs (and their half stride behind) are past it, back to the
+  // line at the goal
+  const double past = along.hi - rear_x + walk.stride_m / 2 + m.past_m;
+  path.legs.push_back(Leg(0, best));
+  if (past < distance) {
+    path.legs.push_back(Leg(past, 0));
+    path.legs.push_back(Leg(distance - past, -best));
+  } else {
+    path.legs.push_back(Leg(distance, 0));
+    path.legs.push_back(Leg(0, -best));
+  }
+  std::snprintf(text, sizeof text,
+                "past the box seen at (%.2f, %.2f) m, %.0f mm high: %.3f m %s, ahead, back to "
+                "the line",
+                box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000, std::abs(best),
+                best > 0 ? "left" : "right");
+  path.why = text;
+  return path;
+}
+
+}  // namespace legi::mission
