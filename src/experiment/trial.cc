@@ -49,7 +49,7 @@ class TrialRun {
 
  private:
   void Settle();
-  void StandLooking();
+  void StandLooking(bool leave_out_legs = false);
   void Look();
   // one manipulation on what perception reported; false when there is to be no other.
   // for_walk: on the look before the walk, a box in the walk's way though out of the corridor
@@ -175,8 +175,13 @@ void TrialRun::Settle() {
 }
 
 // a look: standing with the camera on; its last frame is the one acted on
-void TrialRun::StandLooking() {
+void TrialRun::StandLooking(bool leave_out_legs) {
   perception_.Forget();
+  // the legs where the encoders say they are, for a look that must not see the robot itself as
+  // an obstacle (the walk's, which looks wider than the box in front); the manipulation's
+  // looks run the paper's pipeline as it is
+  perception_.SetSelf(leave_out_legs ? RobotLegs(kin_, ReadBus(sim_).positions)
+                                     : std::vector<perception::Capsule>());
   perception_.looking = true;
   const int steps = loop_.StandSteps(o_.perceive_s);
   perception_.look_last_step_s = sim_.time() + (steps - 1) * sim_.timestep();
@@ -384,7 +389,7 @@ void TrialRun::Walk() {
 
 // walk.around: a look, and the walk's path from what it shows
 mission::WalkPath TrialRun::PlanTheWalk() {
-  StandLooking();  // what lies ahead now, as the robot sees it
+  StandLooking(true);  // what lies ahead now, as the robot sees it, its own legs left out
   return mission::PlanWalk(kin_, stance_.stance_q(), perception_.Latest(), s_.walk,
                            s_.perception.workspace);
 }

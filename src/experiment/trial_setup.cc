@@ -58,6 +58,23 @@ JointArray AtStance(const scenario::Scenario& s, const TrialSeeds& seeds, sim::S
   return q;
 }
 
+std::vector<perception::Capsule> RobotLegs(const kinematics::RobotKinematics& kin,
+                                           const JointArray& q) {
+  std::vector<perception::Capsule> links;
+  for (int leg = 0; leg < kLegs; ++leg) {
+    const kinematics::LegChain& chain = kin.leg(leg);
+    const kinematics::LegFrames frames = chain.Frames(kinematics::LegSlice(q, leg));
+    Eigen::Vector3d from = chain.mount().translation();
+    auto add = [&](const Eigen::Vector3d& to) {
+      links.push_back({from.cast<float>(), to.cast<float>(), kSelfRadiusM});
+      from = to;
+    };
+    for (const auto& j : frames.joint) add(j.translation());
+    add(frames.tip.translation());
+  }
+  return links;
+}
+
 }  // namespace internal
 
 using namespace internal;

@@ -4,11 +4,14 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "legi/common/rng.h"
 #include "legi/control/stance.h"
 #include "legi/control/walk.h"
 #include "legi/experiment/trial.h"
+#include "legi/kinematics/leg_chain.h"
+#include "legi/perception/obstacle_detector.h"
 #include "legi/scenario/behaviour_spec.h"
 #include "legi/sim/world.h"
 
@@ -28,6 +31,12 @@ JointArray AtStance(const scenario::Scenario& s, const TrialSeeds& seeds, sim::S
 // The scenario's behaviour from the behaviours file. Throws legi::InputError naming the
 // scenario's key, the known behaviours and the file it read.
 scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o);
+// The robot's legs as the robot knows them, body frame: each link from its joint to the next
+// (mount, joints, tip) at the encoders' angles q, for perception to leave out. The radius:
+// the URDF's links (12 mm, the tip 15 mm) and 2 cm for the depth noise and the 1 cm voxels.
+constexpr float kSelfRadiusM = 0.035f;
+std::vector<perception::Capsule> RobotLegs(const kinematics::RobotKinematics& kin,
+                                           const JointArray& q);
 // the record's provenance: the build, the scenario (its text and as it ran), the model files
 nlohmann::json Provenance(const scenario::Scenario& s, const TrialOptions& o);
 

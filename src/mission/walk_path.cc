@@ -63,6 +63,15 @@ std::vector<Interval> LowBands(const kinematics::RobotKinematics& kin, const Joi
   return bands;
 }
 
+// the front feet's x at the stance, body frame
+double FrontTipX(const kinematics::RobotKinematics& kin, const JointArray& q) {
+  double x = -std::numeric_limits<double>::infinity();
+  for (int leg = 0; leg < kLegs; ++leg) {
+    x = std::max(x, kin.leg(leg).TipPose(kinematics::LegSlice(q, leg)).translation().x());
+  }
+  return x;
+}
+
 bool Clear(const std::vector<Interval>& bands, const Interval& box, double offset) {
   for (const Interval& b : bands) {
     if (b.Overlaps(box, offset)) return false;
@@ -113,6 +122,18 @@ WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stan
     std::snprintf(text, sizeof text,
                   "straight: the box seen at (%.2f, %.2f) m, %.0f mm high, clears the legs",
                   box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000);
+    path.why = text;
+    return path;
+  }
+  // a box at the front feet, within half a stride and the margin: a step aside would take
+  // them along its face
+  const double front_x = FrontTipX(kin, stance_q);
+  if (along.lo < front_x + walk.stride_m / 2 + m.legs_m) {
+    path.passable = false;
+    std::snprintf(text, sizeof text,
+                  "no way past the box seen at (%.2f, %.2f) m, %.0f mm high: it is at the front "
+                  "feet, %.2f m ahead of them",
+                  box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000, along.lo - front_x);
     path.why = text;
     return path;
   }

@@ -32,6 +32,47 @@ struct ObstacleDetector::Impl {
   internal::GroundRansac ground;
   internal::Clusters clusters;
   std::vector<int32_t> label;  // per voxel: ground, not yet clustered, or its cluster
+  std::vector<Capsule> self;   // the robot's own links (SetSelf)
+
+  // the passthrough's points that lie within a link of the robot's, dropped; how many
+  size_t ExcludeSelf() {
+    internal::CroppedPoints& c = passthrough.points();
+    size_t kept = 0;
+    for (size_t i = 0; i < c.n; ++i) {
+      const Eigen::Vector3f p(c.x[i], c.y[i], c.z[i]);
+      bool robot = false;
+      for (const Capsule& k : self) {
+        const Eigen::Vector3f ab = k.b - k.a;
+        const float t = std::clamp((p - k.a).dot(ab) / std::max(ab.squaredNorm(), 1e-12f), 0.0f,
+                                   1.0f);
+        if ((k.a + t * ab - p).squaredNorm() <= k.radius_m * k.radius_m) {
+          robot = true;
+          break;
+        }
+      }
+      if (robot) continue;
+      c.x[kept] = c.x[i];
+      c.y[kept] = c.y[i];
+      c.z[kept] = c.z[i];
+      c.cell[kept] = c.cell[i];
+      ++kept;
+    }
+    const size_t dropped = c.n - kept;
+    c.n = kept;
+    return dropped;
+  }
+
+  // the robot's own points out (when it said where it is), then the stages after them
+  void RunAfterPassthrough(Detection& d, StageLog& log) {
+    if (!self.empty()) {
+      d.self_points_dropped = static_cast<int>(ExcludeSelf());
+      if (!log.End("self_filter", passthrough.size(),
+                   "every point in the workspace is the robot's own")) {
+        return;
+      }
+    }
+    Run(d, log);
+  }
 
   // the stages after the passthrough; the grid is left clean for the next frame
   void Run(Detection& d, StageLog& log) {
@@ -114,7 +155,7 @@ Detection ObstacleDetector::Detect(const DepthImage& depth) {
   impl_->passthrough.CropDepth(depth);
   d.edge_pixels_dropped = impl_->passthrough.edge_dropped();
   if (!log.End("passthrough", impl_->passthrough.size(), "no point inside the workspace")) return d;
-  impl_->Run(d, log);
+  impl_->RunAfterPassthrough(d, log);
   return d;
 }
 
@@ -130,9 +171,11 @@ Detection ObstacleDetector::Detect(const Cloud& optical,
   impl_->passthrough.CropCloud(optical, body_from_optical);
   d.edge_pixels_dropped = impl_->passthrough.edge_dropped();
   if (!log.End("passthrough", impl_->passthrough.size(), "no point inside the workspace")) return d;
-  impl_->Run(d, log);
+  impl_->RunAfterPassthrough(d, log);
   return d;
 }
+
+void ObstacleDetector::SetSelf(std::vector<Capsule> links) { impl_->self = std::move(links); }
 
 Detection DetectObstacle(const DepthImage& depth, const PerceptionParams& params) {
   ObstacleDetector detector(params);

@@ -253,6 +253,7 @@ nlohmann::json Detection::ToJson() const {
                    {"dropped_low", clusters_dropped_low}};
   j["searches"] = searches;
   j["edge_pixels_dropped"] = edge_pixels_dropped;
+  j["self_points_dropped"] = self_points_dropped;
   j["fringe_voxels_dropped"] = fringe_voxels_dropped;
   return j;
 }

@@ -64,7 +64,7 @@ TEST_F(WalkPathTest, NothingSeenOrClearOfTheLegsIsStraight) {
 // a box on the right feet's line: a step aside within the lane that clears the legs by the
 // margin, then ahead past it, and back to the line at the goal
 TEST_F(WalkPathTest, ABoxOnTheFeetsLineIsPassedBesideItWithinTheLane) {
-  const WalkPath p = Plan(Box(0.35, -0.33, 0.04, 0.115));
+  const WalkPath p = Plan(Box(0.45, -0.33, 0.04, 0.115));
   ASSERT_TRUE(p.passable) << p.why;
   ASSERT_EQ(p.legs.size(), 3u) << p.why;
   EXPECT_GT(std::abs(p.offset_m), 0);
@@ -77,8 +77,8 @@ TEST_F(WalkPathTest, ABoxOnTheFeetsLineIsPassedBesideItWithinTheLane) {
   for (const WalkLeg& l : p.legs) end += l.distance_m * l.direction;
   EXPECT_NEAR(end.x(), walk.distance_m, 1e-9);
   EXPECT_NEAR(end.y(), 0, 1e-9);
-  // ahead past the box: the rear feet (0.20 m behind the body) beyond its far side
-  EXPECT_GT(p.legs[1].distance_m, 0.45 + 0.20);
+  // ahead past the box: the rear feet (0.20 m behind the body) beyond its far side (0.55)
+  EXPECT_GT(p.legs[1].distance_m, 0.55 + 0.20);
 }
 
 // a box cut by the edge of what perception sees may go on beyond it: not passed on that side;
@@ -87,19 +87,24 @@ TEST_F(WalkPathTest, WhatCannotBePassedWithinTheLaneIsSaid) {
   // seen whole (a wider passthrough), a box on the right feet's line is passed on its right
   scenario::Workspace wide_view = seen;
   wide_view.y_min_m = -0.6;
-  const WalkPath whole = PlanWalk(kin, q, Box(0.35, -0.31, 0.08, 0.115), walk, wide_view);
+  const WalkPath whole = PlanWalk(kin, q, Box(0.45, -0.31, 0.08, 0.115), walk, wide_view);
   ASSERT_TRUE(whole.passable) << whole.why;
   EXPECT_LT(whole.offset_m, 0) << whole.why;
   // the same box reaching the edge of the default view (y -0.35) may go on beyond it: not
   // passed on that side, and the step to its left is more than the lane leaves
-  const WalkPath cut = Plan(Box(0.35, -0.31, 0.08, 0.115));
+  const WalkPath cut = Plan(Box(0.45, -0.31, 0.08, 0.115));
   EXPECT_FALSE(cut.passable) << cut.why;
   const WalkPath wide = Plan(Box(0.35, 0.0, 0.68, 0.115));
   EXPECT_FALSE(wide.passable);
   EXPECT_TRUE(wide.legs.empty());
   EXPECT_NE(wide.why.find("no way past"), std::string::npos) << wide.why;
   walk.lane_m = 0.03;
-  EXPECT_FALSE(Plan(Box(0.35, -0.33, 0.04, 0.115)).passable);
+  EXPECT_FALSE(Plan(Box(0.45, -0.33, 0.04, 0.115)).passable);
+  // at the front feet (0.20 m ahead of the body): not stepped past, whatever the lane
+  walk.lane_m = 0.10;
+  const WalkPath at_feet = Plan(Box(0.30, -0.33, 0.04, 0.115));  // its near face at x 0.20
+  EXPECT_FALSE(at_feet.passable);
+  EXPECT_NE(at_feet.why.find("at the front feet"), std::string::npos) << at_feet.why;
 }
 
 }  // namespace

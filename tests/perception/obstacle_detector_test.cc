@@ -127,6 +127,34 @@ TEST(Pipeline, TheCloserOfTwoObstaclesIsChosen) {
   }
 }
 
+// The robot's own links, given to the detector, are not the world: a "leg" (a thin upright box
+// near the camera, as a front leg's knee in view) chosen as the closest obstacle without them is
+// left out with them, and the box behind it is found; without links given nothing changes
+TEST(Pipeline, TheRobotsOwnLinksAreLeftOut) {
+  const SceneBox leg = BoxOnFloor(0.26, 0.20, 0.03, 0.03, 0.20, 0, kFloorZ);
+  const SceneBox box = BoxOnFloor(0.45, -0.05, 0.10, 0.12, 0.10, 0, kFloorZ);
+  const DepthImage frame = Frame({leg, box});
+  ObstacleDetector detector;
+  const Detection seen = detector.Detect(frame);
+  ASSERT_TRUE(seen.detected) << seen.failure;
+  EXPECT_LT((seen.box.center_m.head<2>() - leg.center_m.head<2>()).norm(), 0.02)
+      << "the leg is the closest obstacle to a detector that does not know it";
+  Capsule link;  // the leg's axis, with its half width and a margin
+  link.a = Eigen::Vector3f(0.26f, 0.20f, static_cast<float>(kFloorZ));
+  link.b = Eigen::Vector3f(0.26f, 0.20f, static_cast<float>(kFloorZ + 0.20));
+  link.radius_m = 0.035f;
+  detector.SetSelf({link});
+  const Detection without = detector.Detect(frame);
+  ASSERT_TRUE(without.detected) << without.failure;
+  EXPECT_GT(without.self_points_dropped, 0);
+  EXPECT_LT((without.box.center_m.head<2>() - box.center_m.head<2>()).norm(), 0.01);
+  bool ran = false;
+  for (const auto& st : without.stages) ran = ran || st.name == "self_filter";
+  EXPECT_TRUE(ran);
+  detector.SetSelf({});
+  EXPECT_EQ(detector.Detect(frame).self_points_dropped, 0);
+}
+
 TEST(Pipeline, EmptyFrameFailsAtInput) {
   DepthImage empty = Frame({});
   std::fill(empty.depth_m.begin(), empty.depth_m.end(), 0.0f);

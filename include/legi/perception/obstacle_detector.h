@@ -95,6 +95,7 @@ struct Detection {
   std::vector<Eigen::Vector3f> object_points_m;  // voxel centroids of the chosen cluster, body
                                                  // (its fringe dropped)
   int edge_pixels_dropped = 0;   // flying pixels the depth-edge filter removed (organized input)
+  int self_points_dropped = 0;   // workspace points on the robot's own links (SetSelf)
   int fringe_voxels_dropped = 0;  // the chosen cluster's sparse voxels left out of the box
 
   bool ground_found = false;
@@ -135,6 +136,12 @@ struct Detection {
   nlohmann::json ToJson() const;
 };
 
+// A part of the robot itself, body frame: the points within `radius_m` of the segment a-b.
+struct Capsule {
+  Eigen::Vector3f a = Eigen::Vector3f::Zero(), b = Eigen::Vector3f::Zero();
+  float radius_m = 0;
+};
+
 // The fast pipeline. Keeps its buffers between frames: one per thread, reuse it.
 class ObstacleDetector {
  public:
@@ -149,6 +156,12 @@ class ObstacleDetector {
   Detection Detect(const Cloud& optical, const Eigen::Isometry3d& body_from_optical);
 
   const PerceptionParams& params() const;
+
+  // The robot's own links where the robot knows them to be (its encoders through its URDF),
+  // for the frames until the next call: their points inside the workspace are the robot, not
+  // the world, and are dropped after the passthrough (stage `self_filter`, run only with
+  // links given). A camera whose view the front legs enter would otherwise report a leg.
+  void SetSelf(std::vector<Capsule> links);
 
   // Makes room for frames of these intrinsics, or clouds of the size (and organization) of
   // `like`, and maps it in now, so that the first frame costs what the later ones do (its

@@ -78,6 +78,9 @@ class Perception : public LoopObserver {
     return latest_;
   }
 
+  // the robot's own links for the frames to come (the detector drops their points)
+  void SetSelf(std::vector<perception::Capsule> links) { detector_.SetSelf(std::move(links)); }
+
   // a fresh look: what was seen before does not count
   void Forget() {
     newest_.reset();
