@@ -2,6 +2,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <mujoco/mujoco.h>
+
 #include "legi/experiment/trial.h"
 #include "rules.h"
 #include "scoring.h"
@@ -80,6 +82,32 @@ std::string BlockedWhy(const TrialRecord& r, int in_path, const std::string& in_
     return text;
   }
   return "the obstacle left the path without the robot acting on it";
+}
+
+
+// where the walk took the torso, against its goal and lane, and what it cost
+void MeasureWalk(const sim::Simulation& sim, const sim::TorsoPose& from,
+                 const sim::TorsoPose& start, const scenario::WalkSpec& walk,
+                 TrialRecord::Walk* walk_record) {
+  TrialRecord::Walk& w = *walk_record;
+  const sim::TorsoPose to = sim.Torso();
+  const std::array<double, 3> moved =
+      ToBody({to.position.x(), to.position.y(), to.yaw_rad}, from);
+  w.distance_m = moved[0];
+  w.lateral_drift_m = moved[1];
+  w.heading_drift_deg = moved[2] * 180 / M_PI;
+  // the feet's path: the goal straight ahead of the torso at start, and the lane about that line
+  const std::array<double, 3> end = ToBody({to.position.x(), to.position.y(), to.yaw_rad}, start);
+  w.goal_error_m = std::hypot(end[0] - walk.distance_m, end[1]);
+  w.reached_goal = w.goal_error_m <= kWalkGoalToleranceM;
+  w.in_lane = w.max_lane_offset_m <= w.lane_m;
+  double mass = 0;
+  const mjModel* m = sim.model();
+  for (int b = 0; b < m->nbody; ++b) {
+    if (m->body_rootid[b] == m->body_rootid[sim.robot().root_body]) mass += m->body_mass[b];
+  }
+  const double g = std::abs(m->opt.gravity[2]);
+  w.cost_of_transport = w.distance_m > 0 ? w.positive_work_j / (mass * g * w.distance_m) : 0;
 }
 
 }  // namespace internal

@@ -27,4 +27,10 @@ std::array<Eigen::Vector3d, 5> TrueKeyPoints(const scenario::Object& o,
 // in_path_name its name
 std::string BlockedWhy(const TrialRecord& r, int in_path, const std::string& in_path_name);
 
+// where the walk took the torso (from: its pose when the walk began; start: the body frame at
+// the trial's start), against the goal and lane of `walk`, and what it cost: into the record
+void MeasureWalk(const sim::Simulation& sim, const sim::TorsoPose& from,
+                 const sim::TorsoPose& start, const scenario::WalkSpec& walk,
+                 TrialRecord::Walk* walk_record);
+
 }  // namespace legi::experiment::internal

@@ -61,7 +61,6 @@ class TrialRun {
                         double t0);
   void Observe();
   void Walk();
-  void MeasureWalk(const sim::TorsoPose& from);
   void EnsureLog();  // run --log: the time series, from the first manipulation or walk on
   void Finish();
   // the outcome from the physics now: after the first attempt (final false) and at the end;
@@ -384,7 +383,7 @@ void TrialRun::Walk() {
   loop_.Unobserve(&watch);
   w.duration_s = sim_.time() - t0;
   loop_.Stand(o_.walk_settle_s);
-  MeasureWalk(from);
+  MeasureWalk(sim_, from, start_, s_.walk, &r_.walk);
 }
 
 // walk.around: a look, and the walk's path from what it shows
@@ -394,28 +393,6 @@ mission::WalkPath TrialRun::PlanTheWalk() {
                            s_.perception.workspace);
 }
 
-// where the walk took the torso, against its goal and lane, and what it cost
-void TrialRun::MeasureWalk(const sim::TorsoPose& from) {
-  TrialRecord::Walk& w = r_.walk;
-  const sim::TorsoPose to = sim_.Torso();
-  const std::array<double, 3> moved =
-      ToBody({to.position.x(), to.position.y(), to.yaw_rad}, from);
-  w.distance_m = moved[0];
-  w.lateral_drift_m = moved[1];
-  w.heading_drift_deg = moved[2] * 180 / M_PI;
-  // the feet's path: the goal straight ahead of the torso at start, and the lane about that line
-  const std::array<double, 3> end = ToBody({to.position.x(), to.position.y(), to.yaw_rad}, start_);
-  w.goal_error_m = std::hypot(end[0] - s_.walk.distance_m, end[1]);
-  w.reached_goal = w.goal_error_m <= kWalkGoalToleranceM;
-  w.in_lane = w.max_lane_offset_m <= w.lane_m;
-  double mass = 0;
-  const mjModel* m = sim_.model();
-  for (int b = 0; b < m->nbody; ++b) {
-    if (m->body_rootid[b] == m->body_rootid[sim_.robot().root_body]) mass += m->body_mass[b];
-  }
-  const double g = std::abs(m->opt.gravity[2]);
-  w.cost_of_transport = w.distance_m > 0 ? w.positive_work_j / (mass * g * w.distance_m) : 0;
-}
 
 
 // the final score and what the record says besides it
