@@ -94,16 +94,54 @@ WalkPath StraightWalk(const scenario::WalkSpec& walk) {
   return path;
 }
 
+namespace {
+
+// "the box seen at (x, y) m, h mm high", for the plan's reason
+std::string Seen(const perception::Box& box) {
+  char text[96];
+  std::snprintf(text, sizeof text, "the box seen at (%.2f, %.2f) m, %.0f mm high",
+                box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000);
+  return text;
+}
+
+WalkPath Straight(double distance, const std::string& why) {
+  WalkPath path;
+  path.legs = {Leg(distance, 0)};
+  path.why = "straight: " + why;
+  return path;
+}
+
+WalkPath NoWay(const std::string& why) {
+  WalkPath path;
+  path.passable = false;
+  path.why = "no way past " + why;
+  return path;
+}
+
+// aside by `offset`, ahead until the rear legs (and their half stride behind) are past the box
+// (its far side at far_x), back to the line at the goal
+WalkPath Aside(double offset, double far_x, double rear_x, const scenario::WalkSpec& walk,
+               const PathMargins& m) {
+  WalkPath path;
+  path.offset_m = offset;
+  const double past = far_x - rear_x + walk.stride_m / 2 + m.past_m;
+  path.legs.push_back(Leg(0, offset));
+  if (past < walk.distance_m) {
+    path.legs.push_back(Leg(past, 0));
+    path.legs.push_back(Leg(walk.distance_m - past, -offset));
+  } else {
+    path.legs.push_back(Leg(walk.distance_m, 0));
+    path.legs.push_back(Leg(0, -offset));
+  }
+  return path;
+}
+
+}  // namespace
+
 WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stance_q,
                   const std::optional<perception::Detection>& look, const scenario::WalkSpec& walk,
                   const scenario::Workspace& seen, const PathMargins& m) {
-  WalkPath path;
-  const double distance = walk.distance_m;
-  if (!look || !look->detected) {
-    path.legs = {Leg(distance, 0)};
-    path.why = "straight: nothing seen ahead";
-    return path;
-  }
+  if (!look || !look->detected) return Straight(walk.distance_m, "nothing seen ahead");
   const perception::Box& box = look->box;
   Interval across, along;
   Footprint(box, &across, &along);
@@ -112,30 +150,22 @@ WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stan
   if (across.lo <= seen.y_min_m + m.edge_m) across.lo = -kOn;
   if (across.hi >= seen.y_max_m - m.edge_m) across.hi = kOn;
   if (along.hi >= seen.x_max_m - m.edge_m) along.hi = kOn;
+  const double front_x = FrontTipX(kin, stance_q);
+  if (along.lo > walk.distance_m + front_x + m.legs_m) {
+    return Straight(walk.distance_m, Seen(box) + ", lies beyond the walk's end");
+  }
   const double floor_z = box.center_m.z() - box.size_m.z() / 2;
   double rear_x = 0;
   const std::vector<Interval> bands =
       LowBands(kin, stance_q, floor_z, box.size_m.z(), m.legs_m, &rear_x);
-  char text[256];
-  if (Clear(bands, across, 0)) {
-    path.legs = {Leg(distance, 0)};
-    std::snprintf(text, sizeof text,
-                  "straight: the box seen at (%.2f, %.2f) m, %.0f mm high, clears the legs",
-                  box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000);
-    path.why = text;
-    return path;
-  }
-  // a box at the front feet, within half a stride and the margin: a step aside would take
-  // them along its face
-  const double front_x = FrontTipX(kin, stance_q);
+  if (Clear(bands, across, 0)) return Straight(walk.distance_m, Seen(box) + ", clears the legs");
+  char text[160];
+  // at the front feet, within half a stride and the margin: a step aside would take them along
+  // its face
   if (along.lo < front_x + walk.stride_m / 2 + m.legs_m) {
-    path.passable = false;
-    std::snprintf(text, sizeof text,
-                  "no way past the box seen at (%.2f, %.2f) m, %.0f mm high: it is at the front "
-                  "feet, %.2f m ahead of them",
-                  box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000, along.lo - front_x);
-    path.why = text;
-    return path;
+    std::snprintf(text, sizeof text, ": it is at the front feet, %.2f m ahead of them",
+                  along.lo - front_x);
+    return NoWay(Seen(box) + text);
   }
   // the smallest sideways step within the lane that clears it, left or right
   const double most = walk.lane_m - m.lane_m;
@@ -145,32 +175,14 @@ WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stan
     else if (Clear(bands, across, -d)) best = -d;
   }
   if (std::isnan(best)) {
-    path.passable = false;
-    std::snprintf(text, sizeof text,
-                  "no way past the box seen at (%.2f, %.2f) m, %.0f mm high, within the lane "
-                  "(%.2f m): it stays in the legs' path",
-                  box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000, walk.lane_m);
-    path.why = text;
-    return path;
+    std::snprintf(text, sizeof text, ", within the lane (%.2f m): it stays in the legs' path",
+                  walk.lane_m);
+    return NoWay(Seen(box) + text);
   }
-  path.offset_m = best;
-  // aside, ahead until the rear legs (and their half stride behind) are past it, back to the
-  // line at the goal
-  const double past = along.hi - rear_x + walk.stride_m / 2 + m.past_m;
-  path.legs.push_back(Leg(0, best));
-  if (past < distance) {
-    path.legs.push_back(Leg(past, 0));
-    path.legs.push_back(Leg(distance - past, -best));
-  } else {
-    path.legs.push_back(Leg(distance, 0));
-    path.legs.push_back(Leg(0, -best));
-  }
-  std::snprintf(text, sizeof text,
-                "past the box seen at (%.2f, %.2f) m, %.0f mm high: %.3f m %s, ahead, back to "
-                "the line",
-                box.center_m.x(), box.center_m.y(), box.size_m.z() * 1000, std::abs(best),
+  WalkPath path = Aside(best, along.hi, rear_x, walk, m);
+  std::snprintf(text, sizeof text, ": %.3f m %s, ahead, back to the line", std::abs(best),
                 best > 0 ? "left" : "right");
-  path.why = text;
+  path.why = "past " + Seen(box) + text;
   return path;
 }
 

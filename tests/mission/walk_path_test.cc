@@ -55,6 +55,12 @@ TEST_F(WalkPathTest, NothingSeenOrClearOfTheLegsIsStraight) {
     EXPECT_NEAR(p.legs[0].direction.x(), 1.0, 1e-12);
     EXPECT_EQ(p.offset_m, 0);
   }
+  // a box beyond the walk's end is not in its way
+  walk.distance_m = 0.2;
+  const WalkPath short_walk = Plan(Box(0.60, -0.32, 0.1, 0.115));  // near side 0.50
+  EXPECT_TRUE(short_walk.passable);
+  EXPECT_EQ(short_walk.legs.size(), 1u) << short_walk.why;
+  walk.distance_m = 1.0;
   // a box 115 mm high between the legs passes under the body (the paper's Object 2 left in
   // the middle, above); one 300 mm high does not: the body would meet it, and no step within
   // the lane takes the body past it
