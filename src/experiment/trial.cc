@@ -24,6 +24,7 @@
 #include "record_json.h"
 #include "rules.h"
 #include "scoring.h"
+#include "trial_run.h"
 #include "trial_setup.h"
 
 #include <algorithm>
@@ -35,73 +36,15 @@
 #include <optional>
 
 namespace legi::experiment {
-using namespace internal;  // the module's private pieces: observers, record JSON, rules
+namespace internal {
 namespace {
 
 double Horizontal(const Eigen::Vector3d& d) { return std::hypot(d.x(), d.y()); }
 
+}  // namespace
+
 // --- the trial, in phases --------------------------------------------------------------------
 
-class TrialRun {
- public:
-  TrialRun(const scenario::Scenario& s, const TrialOptions& o);
-  TrialRecord Run();
-
- private:
-  void Settle();
-  void StandLooking(bool leave_out_legs = false);
-  void Look();
-  // one manipulation on what perception reported; false when there is to be no other.
-  // for_walk: on the look before the walk, a box in the walk's way though out of the corridor
-  bool Attempt(int attempt, bool for_walk = false);
-  mission::WalkPath PlanTheWalk();  // a look, and the walk's path from it
-  void RecordFirstAttempt(const control::ManipulationController& ctl,
-                          const std::vector<int>& legs);
-  void RecordAttemptEnd(const control::ManipulationController& ctl, const std::vector<int>& legs,
-                        double t0);
-  void Observe();
-  void Walk();
-  void EnsureLog();  // run --log: the time series, from the first manipulation or walk on
-  void Finish();
-  // the outcome from the physics now: after the first attempt (final false) and at the end;
-  // poses gets every object's pose, body frame at start; at the end, in_path_at_end_ the
-  // obstacle left in the path corridor
-  scenario::Outcome ScoreNow(bool final, std::vector<std::array<double, 3>>* poses);
-  bool Fell() const;
-  // the nearest obstacle in corridor c (index into the world's objects, -1 when none)
-  int ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const;
-
-  const scenario::Scenario& s_;
-  const TrialOptions& o_;
-  const TrialSeeds seeds_;  // the trial's seed and its streams
-  std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
-  double cpu0_ = ThreadCpuMs();
-  TrialRecord r_;
-  scenario::BehaviourSpec behaviour_;
-  scenario::ServoConfig servo_;
-  sim::WorldSpec world_;
-  sim::Simulation sim_;
-  kinematics::RobotKinematics kin_;
-  control::StanceController stance_;
-  mission::Mission mission_;  // the robot's decisions: detections and bus readings only
-  sensor::DepthCamera camera_;
-  ControlLoop loop_;
-  Perception perception_;
-  TipTracking tracking_;
-  FaultSchedule faults_;
-  std::unique_ptr<Video> video_;
-  std::unique_ptr<TimeSeries> log_;
-
-  sim::TorsoPose start_;  // the settled torso: the body frame "at start"
-  Corridor reachable_;    // the scorer's: the corridor's part the front legs can work in
-  int nearest_ = -1;      // the nearest obstacle at start (world object), -1 when none
-  int in_path_at_end_ = -1;  // the nearest obstacle in the corridor at the end, -1 when none
-  bool manipulated_ = false;
-  bool last_fault_abort_ = false;
-  bool walk_refused_ = false;
-  bool may_retry_ = true;  // the mission allows another attempt after the last one  // the scenario's walk was not made: no way past within the lane
-  double drift_ = 0;  // metre: the torso's horizontal displacement before any walk
-};
 
 TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
     : s_(s),
@@ -330,68 +273,6 @@ void TrialRun::EnsureLog() {
   loop_.Observe(log_.get());
 }
 
-// the scenario's walk from where the robot stands: a look first, the path planned from what it
-// shows (mission/walk_path.h: straight, or aside within the lane, past and back), each straight
-// part walked in turn
-void TrialRun::Walk() {
-  std::string why;
-  if (!mission_.ShouldWalk(ReadBus(sim_), &why)) {
-    if (!why.empty()) r_.note = why;
-    return;
-  }
-  mission::WalkPath path = s_.walk.around ? PlanTheWalk() : mission::StraightWalk(s_.walk);
-  // a box the walk cannot pass within its lane: the behaviour again while the mission allows
-  // (the box may still be within the legs' reach), then a fresh look and plan
-  while (!path.passable && may_retry_ && mission_.LookBefore(r_.attempts)) {
-    const int before = r_.attempts;
-    Attempt(r_.attempts, true);
-    if (r_.attempts == before) break;  // not acted on
-    Observe();
-    path = PlanTheWalk();
-  }
-  TrialRecord::Walk& w = r_.walk;
-  w.plan = path.why;
-  w.offset_m = path.offset_m;
-  if (!path.passable) {  // the walk the scenario asks for is not made: blocked, at stance
-    walk_refused_ = true;
-    r_.note = path.why;
-    return;
-  }
-  w.walked = true;
-  w.gait = s_.walk.gait;
-  w.commanded_m = s_.walk.distance_m;
-  w.lane_m = s_.walk.lane_m;
-  EnsureLog();
-  WalkWatch watch(sim_, w, start_);
-  loop_.Observe(&watch);
-  const sim::TorsoPose from = sim_.Torso();
-  const double t0 = sim_.time();
-  watch.walking = true;
-  w.stopped_reason = "completed";
-  for (const mission::WalkLeg& leg : path.legs) {
-    control::WalkParams p = WalkParamsOf(s_);
-    p.distance_m = leg.distance_m;
-    p.direction = leg.direction;
-    control::WalkController ctl(stance_, p);
-    // the odometry may stretch the cruise (Replan: up to twice the distance)
-    const double longest = 2 * p.distance_m / p.speed_m_s + 3 * ctl.period_s();
-    loop_.Walk(ctl, std::max(ctl.duration_s(), longest) + o_.max_motion_s);
-    w.stopped_reason = ctl.stopped_reason();
-    if (w.stopped_reason != "completed") break;  // an overload stops the whole walk
-  }
-  watch.walking = false;
-  loop_.Unobserve(&watch);
-  w.duration_s = sim_.time() - t0;
-  loop_.Stand(o_.walk_settle_s);
-  MeasureWalk(sim_, from, start_, s_.walk, &r_.walk);
-}
-
-// walk.around: a look, and the walk's path from what it shows
-mission::WalkPath TrialRun::PlanTheWalk() {
-  StandLooking(true);  // what lies ahead now, as the robot sees it, its own legs left out
-  return mission::PlanWalk(kin_, stance_.stance_q(), perception_.Latest(), s_.walk,
-                           s_.perception.workspace);
-}
 
 
 
@@ -478,10 +359,10 @@ TrialRecord TrialRun::Run() {
   return r_;
 }
 
-}  // namespace
+}  // namespace internal
 
 TrialRecord RunTrial(const scenario::Scenario& s, const TrialOptions& o) {
-  return TrialRun(s, o).Run();
+  return internal::TrialRun(s, o).Run();
 }
 
 }  // namespace legi::experiment
