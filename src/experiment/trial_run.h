@@ -21,6 +21,7 @@
 #include "observers/time_series.h"
 #include "observers/tip_tracking.h"
 #include "observers/video.h"
+#include "observers/walk_watch.h"
 
 namespace legi::experiment::internal {
 
@@ -36,7 +37,9 @@ class TrialRun {
   // one manipulation on what perception reported; false when there is to be no other.
   // for_walk: on the look before the walk, a box in the walk's way though out of the corridor
   bool Attempt(int attempt, bool for_walk = false);
-  mission::WalkPath PlanTheWalk();  // a look, and the walk's path from it
+  mission::WalkPath PlanTheWalk(const scenario::WalkSpec& rest);  // a look, the path from it
+  void WalkAround(WalkWatch* watch);
+  bool WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* watch, double* progress);
   void RecordFirstAttempt(const control::ManipulationController& ctl,
                           const std::vector<int>& legs);
   void RecordAttemptEnd(const control::ManipulationController& ctl, const std::vector<int>& legs,

@@ -119,7 +119,8 @@ WalkPath NoWay(const std::string& why) {
 }
 
 // aside by `offset`, ahead until the rear legs (and their half stride behind) are past the box
-// (its far side at far_x), back to the line at the goal
+// (its far side at far_x), back to the line over at most walk.look_every_m (what is beyond was
+// not seen: the next look plans it) or at the goal
 WalkPath Aside(double offset, double far_x, double rear_x, const scenario::WalkSpec& walk,
                const PathMargins& m) {
   WalkPath path;
@@ -128,7 +129,7 @@ WalkPath Aside(double offset, double far_x, double rear_x, const scenario::WalkS
   path.legs.push_back(Leg(0, offset));
   if (past < walk.distance_m) {
     path.legs.push_back(Leg(past, 0));
-    path.legs.push_back(Leg(walk.distance_m - past, -offset));
+    path.legs.push_back(Leg(std::min(walk.distance_m - past, walk.look_every_m), -offset));
   } else {
     path.legs.push_back(Leg(walk.distance_m, 0));
     path.legs.push_back(Leg(0, -offset));

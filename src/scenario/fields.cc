@@ -74,6 +74,10 @@ void VisitWalk(WalkSpec& w, FieldVisitor& v) {
           "path is clear, else a step aside within the lane, past and back to the line; a box "
           "it cannot pass is pushed again while `attempts` allow, else the walk is not made "
           "(`blocked`). Off: straight ahead, unseen"});
+  v.Number("look_every_m", &w.look_every_m, NumberRule().Above(0),
+           {"metre", "with `around`: how far the robot walks straight before it stops and looks "
+                     "again (a look covers the passthrough's 0.65 m ahead of the body, 0.45 m "
+                     "ahead of the front feet)"});
 }
 
 void VisitExpect(Expect& e, FieldVisitor& v) {

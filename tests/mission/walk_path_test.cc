@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace legi::mission {
@@ -78,10 +79,11 @@ TEST_F(WalkPathTest, ABoxOnTheFeetsLineIsPassedBesideItWithinTheLane) {
   // aside
   EXPECT_NEAR(p.legs[0].direction.x(), 0, 1e-12);
   EXPECT_NEAR(p.legs[0].distance_m * p.legs[0].direction.y(), p.offset_m, 1e-12);
-  // the three legs end at the goal, on the line
+  // the three legs end on the line, at most walk.look_every_m past the box (what lies beyond
+  // was not seen: the next look plans it)
   Eigen::Vector2d end = Eigen::Vector2d::Zero();
   for (const WalkLeg& l : p.legs) end += l.distance_m * l.direction;
-  EXPECT_NEAR(end.x(), walk.distance_m, 1e-9);
+  EXPECT_NEAR(end.x(), std::min(p.legs[1].distance_m + walk.look_every_m, walk.distance_m), 1e-9);
   EXPECT_NEAR(end.y(), 0, 1e-9);
   // ahead past the box: the rear feet (0.20 m behind the body) beyond its far side (0.55)
   EXPECT_GT(p.legs[1].distance_m, 0.55 + 0.20);

@@ -117,6 +117,7 @@ struct WalkSpec {
   double step_height_m = 0.04;  // metre: the swing's apex
   double lane_m = 0.10;         // metre: the torso centre's largest offset from the line ahead
   bool around = false;          // plan the walk around what a look before it shows
+  double look_every_m = 0.4;    // metre: with around, walked straight before the next look
 };
 
 struct Scenario {
