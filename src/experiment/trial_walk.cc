@@ -90,6 +90,10 @@ bool TrialRun::WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* 
     control::WalkParams p = WalkParamsOf(s_);
     p.distance_m = part.distance_m;
     p.direction = part.direction;
+    // a part mostly across takes half the stride: at the full stride the stance circle's
+    // sideways reach loaded a middle leg's femur past its threshold, and 4 of 50 course trials
+    // ended in its protective shutdown (none of 10 at half)
+    if (std::abs(part.direction.y()) > std::abs(part.direction.x())) p.stride_m /= 2;
     control::WalkController ctl(stance_, p);
     // the odometry may stretch the cruise (Replan: up to twice the distance)
     const double longest = 2 * p.distance_m / p.speed_m_s + 3 * ctl.period_s();
