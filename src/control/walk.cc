@@ -18,6 +18,7 @@ Gait GaitFromName(const std::string& name) {
 namespace {
 
 constexpr double kStillM = 1e-6;  // metre: a step shorter than this is not taken
+const std::vector<int> kAllLegs = {0, 1, 2, 3, 4, 5};  // the walk watches every leg
 
 // the share of a gait cycle a leg is on the ground
 double DutyFactor(Gait g) { return g == Gait::kTripod ? 0.5 : 5.0 / 6.0; }
@@ -46,6 +47,7 @@ WalkController::WalkController(const StanceController& stance, const WalkParams&
       params_(params),
       offset_(Offsets(GaitFromName(params.gait))),
       direction_(params.direction.normalized()),
+      monitor_(params.threshold),
       filter_(params) {
   if (!(params.direction.norm() > 1e-9) || !direction_.allFinite()) {
     throw std::invalid_argument("direction must be a non-zero vector in the ground plane");
@@ -216,10 +218,7 @@ WalkOutput WalkController::Tick(double t, const BusReadings& bus) {
 // servo's reading nears its threshold, and it slows further so that no goal moves faster than
 // the servos' profile speed (as the manipulation's clock does)
 void WalkController::Step(double dt, const BusReadings& bus, WalkOutput* out) {
-  double ratio = 0;
-  for (int k = 0; k < kJoints; ++k) {
-    ratio = std::max(ratio, std::abs(bus.efforts[k]) / params_.threshold[JointType(k)]);
-  }
+  const double ratio = monitor_.LoadRatio(bus.efforts, kAllLegs);
   const double step = filter_.Pace(dt, dt * ClockFeed(ratio, params_), bus.hardware_error,
                                    [&](double s) {
                                      out->tips = TipsAt(clock_ + s, &out->swing);
@@ -229,13 +228,7 @@ void WalkController::Step(double dt, const BusReadings& bus, WalkOutput* out) {
                                    &out->goals);
   clock_ += step;
   // where the tips are (encoders, URDF), for the odometry
-  PerLeg<Eigen::Vector3d> measured;
-  for (int leg = 0; leg < kLegs; ++leg) {
-    measured[leg] = stance_ctl_.kinematics()
-                        .leg(leg)
-                        .TipPose(kinematics::LegSlice(bus.positions, leg))
-                        .translation();
-  }
+  const PerLeg<Eigen::Vector3d> measured = stance_ctl_.kinematics().Tips(bus.positions);
   if (have_measured_) Odometry(measured, out->swing);
   // Replan moves only what lies beyond a period ahead: the tips now are the same either side
   Replan(clock_);
@@ -276,12 +269,7 @@ WalkOutput WalkController::Stop(double t, const BusReadings& bus) {
   stopped_at_ = t;
   held_ = bus.positions;
   TipsAt(clock_, &stop_swing_);
-  for (int leg = 0; leg < kLegs; ++leg) {
-    frozen_[leg] = stance_ctl_.kinematics()
-                       .leg(leg)
-                       .TipPose(kinematics::LegSlice(bus.positions, leg))
-                       .translation();
-  }
+  frozen_ = stance_ctl_.kinematics().Tips(bus.positions);
   out.tips = frozen_;
   out.swing = stop_swing_;
   out.goals = bus.positions;

@@ -62,15 +62,10 @@ std::vector<perception::Capsule> RobotLegs(const kinematics::RobotKinematics& ki
                                            const JointArray& q) {
   std::vector<perception::Capsule> links;
   for (int leg = 0; leg < kLegs; ++leg) {
-    const kinematics::LegChain& chain = kin.leg(leg);
-    const kinematics::LegFrames frames = chain.Frames(kinematics::LegSlice(q, leg));
-    Eigen::Vector3d from = chain.mount().translation();
-    auto add = [&](const Eigen::Vector3d& to) {
-      links.push_back({from.cast<float>(), to.cast<float>(), kSelfRadiusM});
-      from = to;
-    };
-    for (const auto& j : frames.joint) add(j.translation());
-    add(frames.tip.translation());
+    const auto points = kin.leg(leg).LinkPoints(kinematics::LegSlice(q, leg));
+    for (size_t i = 0; i + 1 < points.size(); ++i) {
+      links.push_back({points[i].cast<float>(), points[i + 1].cast<float>(), kSelfRadiusM});
+    }
   }
   return links;
 }

@@ -22,6 +22,21 @@ LegFrames LegChain::Frames(const LegVector& q) const {
   return f;
 }
 
+std::array<Eigen::Vector3d, kJointsPerLeg + 2> LegChain::LinkPoints(const LegVector& q) const {
+  const LegFrames f = Frames(q);
+  std::array<Eigen::Vector3d, kJointsPerLeg + 2> p;
+  p[0] = mount_.translation();
+  for (int i = 0; i < kJointsPerLeg; ++i) p[i + 1] = f.joint[i].translation();
+  p[kJointsPerLeg + 1] = f.tip.translation();
+  return p;
+}
+
+PerLeg<Eigen::Vector3d> RobotKinematics::Tips(const JointArray& q) const {
+  PerLeg<Eigen::Vector3d> tips;
+  for (int leg = 0; leg < kLegs; ++leg) tips[leg] = legs_[leg].TipPose(LegSlice(q, leg)).translation();
+  return tips;
+}
+
 Eigen::Matrix<double, 6, kJointsPerLeg> LegChain::Jacobian(const LegVector& q) const {
   return Jacobian(Frames(q));
 }

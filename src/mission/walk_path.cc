@@ -33,20 +33,14 @@ void Footprint(const perception::Box& b, Interval* across, Interval* along) {
 }
 
 // What of the robot, at its stance, lies lower than `height` above the floor, across the path
-// (body y): each leg's links (the chain from its mount through its joints to the tip, sampled),
-// and the torso when the obstacle reaches its underside. A leg carries its bands along as it
-// walks, for its steps stay on its line.
+// (body y): each leg's links (LegChain::LinkPoints, sampled), and the torso when the obstacle
+// reaches its underside. A leg carries its bands along as it walks, for its steps stay on its
+// line.
 std::vector<Interval> LowBands(const kinematics::RobotKinematics& kin, const JointArray& q,
-                               double floor_z, double height, double margin, double* rear_x) {
+                               double floor_z, double height, double margin) {
   std::vector<Interval> bands;
-  *rear_x = 0;
   for (int leg = 0; leg < kLegs; ++leg) {
-    const kinematics::LegChain& chain = kin.leg(leg);
-    const kinematics::LegFrames fr = chain.Frames(kinematics::LegSlice(q, leg));
-    std::vector<Eigen::Vector3d> points = {chain.mount().translation()};
-    for (const auto& j : fr.joint) points.push_back(j.translation());
-    points.push_back(fr.tip.translation());
-    *rear_x = std::min(*rear_x, fr.tip.translation().x());
+    const auto points = kin.leg(leg).LinkPoints(kinematics::LegSlice(q, leg));
     Interval band;
     for (size_t i = 0; i + 1 < points.size(); ++i) {
       for (int k = 0; k <= 20; ++k) {
@@ -61,15 +55,6 @@ std::vector<Interval> LowBands(const kinematics::RobotKinematics& kin, const Joi
     bands.push_back({torso.y() - half.y() - margin, torso.y() + half.y() + margin});
   }
   return bands;
-}
-
-// the front feet's x at the stance, body frame
-double FrontTipX(const kinematics::RobotKinematics& kin, const JointArray& q) {
-  double x = -std::numeric_limits<double>::infinity();
-  for (int leg = 0; leg < kLegs; ++leg) {
-    x = std::max(x, kin.leg(leg).TipPose(kinematics::LegSlice(q, leg)).translation().x());
-  }
-  return x;
 }
 
 bool Clear(const std::vector<Interval>& bands, const Interval& box, double offset) {
@@ -151,14 +136,17 @@ WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stan
   if (across.lo <= seen.y_min_m + m.edge_m) across.lo = -kOn;
   if (across.hi >= seen.y_max_m - m.edge_m) across.hi = kOn;
   if (along.hi >= seen.x_max_m - m.edge_m) along.hi = kOn;
-  const double front_x = FrontTipX(kin, stance_q);
+  // the front feet's and the rear feet's x at the stance (the rear's at most the body's)
+  double front_x = -kOn, rear_x = 0;
+  for (const Eigen::Vector3d& tip : kin.Tips(stance_q)) {
+    front_x = std::max(front_x, tip.x());
+    rear_x = std::min(rear_x, tip.x());
+  }
   if (along.lo > walk.distance_m + front_x + m.legs_m) {
     return Straight(walk.distance_m, Seen(box) + ", lies beyond the walk's end");
   }
   const double floor_z = box.center_m.z() - box.size_m.z() / 2;
-  double rear_x = 0;
-  const std::vector<Interval> bands =
-      LowBands(kin, stance_q, floor_z, box.size_m.z(), m.legs_m, &rear_x);
+  const std::vector<Interval> bands = LowBands(kin, stance_q, floor_z, box.size_m.z(), m.legs_m);
   if (Clear(bands, across, 0)) return Straight(walk.distance_m, Seen(box) + ", clears the legs");
   char text[160];
   // at the front feet, within half a stride and the margin: a step aside would take them along

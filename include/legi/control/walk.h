@@ -126,6 +126,7 @@ class WalkController {
   double period_ = 0, stance_ = 0, ramp_ = 0, cruise_ = 0, stop_ = 0, end_ = 0;
   PerLeg<double> offset_{};
   Eigen::Vector2d direction_;  // unit
+  legipulation::OverloadMonitor monitor_;  // the load guard's reading of params_.threshold
   bool done_ = false;
   std::string stopped_;
   double stopped_at_ = -1;                // second: when the walk stopped (overload)

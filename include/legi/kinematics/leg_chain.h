@@ -45,6 +45,9 @@ class LegChain {
   // frames in the body frame
   LegFrames Frames(const LegVector& q) const;
   Eigen::Isometry3d TipPose(const LegVector& q) const { return Frames(q).tip; }
+  // the chain's points in the body frame, from the mount through every joint to the tip: the
+  // leg's links are the segments between them
+  std::array<Eigen::Vector3d, kJointsPerLeg + 2> LinkPoints(const LegVector& q) const;
 
   // 6 x 5 geometric Jacobian of the tip (linear rows first) in the body frame
   Eigen::Matrix<double, 6, kJointsPerLeg> Jacobian(const LegVector& q) const;
@@ -169,6 +172,9 @@ class RobotKinematics {
   // body frame (what the robot knows of its own size, for the path it needs)
   const Eigen::Vector3d& torso_half_extents() const { return torso_half_extents_; }
   const Eigen::Vector3d& torso_center() const { return torso_center_; }
+  // every leg's tip position, body frame, at the 30 joint angles q (the encoders': where the
+  // tips are)
+  PerLeg<Eigen::Vector3d> Tips(const JointArray& q) const;
 
  private:
   PerLeg<LegChain> legs_;
