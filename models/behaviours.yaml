@@ -28,6 +28,20 @@ behaviours:
       - {name: to_safe,   order: 2, to: safe,   through: [{point: lift, t: 0.5}], paper_formula: true}
       - {name: to_object, order: 2, to: beside, through: [{point: above, t: 0.6}]}
       - {name: sweep,     order: 3, to: final,  through: []}
+  nudge_ahead:
+    # the walk's (walk.at_feet_behaviour): a step aside with a box this near would take the
+    # front feet along its face (mission/walk_path.h)
+    description: "The front leg on the obstacle's side pushes it straight ahead from its front face, about 10 cm, clear of the front feet: for a box the walk finds at them, which it then steps past"
+    legs: own_side
+    key_point: 2          # the front face's centre, mid-height
+    tip_speed_m_s: 0.15
+    points:
+      back:   {from: start, offset: [-0.03, 0.0, 0.08]}  # up and back, off the face
+      beside: {from: key,   offset: [-0.03, 0.0, 0.0]}   # before the front face, ready to push
+      final:  {from: key,   offset: [0.12, 0.06, 0.0]}   # 9 cm ahead, 6 cm out
+    segments:
+      - {name: to_object, order: 2, to: beside, through: [{point: back, t: 0.5}]}
+      - {name: push,      order: 1, to: final,  through: []}
   dual_push:
     # it moves an obstacle along the path, not out of it: on the paper's objects it ends
     # `blocked` (Object 2 goes from x 0.36 to about 0.64 m, still in the corridor)

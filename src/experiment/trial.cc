@@ -51,6 +51,9 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
       o_(o),
       seeds_(SeedsOf(s, o)),
       behaviour_(TrialBehaviour(s, o)),
+      at_feet_(s.walk.enabled && s.walk.around
+                   ? TrialBehaviour(s, o, s.walk.at_feet_behaviour, "walk.at_feet_behaviour")
+                   : scenario::BehaviourSpec()),
       servo_(scenario::LoadServoConfig(o.files.servos, s.model)),
       world_(TrialWorld(s, seeds_, o.files)),
       sim_(world_, servo_),
@@ -146,13 +149,14 @@ void TrialRun::Look() {
   }
 }
 
-bool TrialRun::Attempt(int attempt, bool for_walk) {
+bool TrialRun::Attempt(int attempt, bool for_walk, const scenario::BehaviourSpec* behaviour) {
   if (attempt > 0 && !for_walk) {  // a fresh look while the obstacle is still in the path
     StandLooking();
   }
   const auto& latest = perception_.Latest();
   // the decision: the look's detection and the bus as the controller last read it
-  const mission::Act act = mission_.Decide(latest, ReadBus(sim_), for_walk);
+  const mission::Act act = mission_.Decide(latest, ReadBus(sim_), for_walk, behaviour);
+  const scenario::BehaviourSpec& b = behaviour ? *behaviour : behaviour_;
   if (!act.act) {
     if (!act.why_not.empty()) r_.note = act.why_not;
     return false;
@@ -163,12 +167,12 @@ bool TrialRun::Attempt(int attempt, bool for_walk) {
   mp.overload_threshold = s_.overload_threshold;
   mp.not_supporting = act.not_supporting;
   mp.servo = servo_;  // the configuration (datasheet and gains), never the plant's draw
-  control::ManipulationController ctl(stance_, behaviour_, legs, act.obstacle, mp);
+  control::ManipulationController ctl(stance_, b, legs, act.obstacle, mp);
   if (video_) {
     video_->attempt = attempt + 1;
-    video_->ShowPlan(sim_, det, ctl, behaviour_.key_point - 1);
+    video_->ShowPlan(sim_, det, ctl, b.key_point - 1);
   }
-  if (attempt == 0) RecordFirstAttempt(ctl, legs);
+  if (attempt == 0) RecordFirstAttempt(ctl, b, legs);
   EnsureLog();
   if (log_) log_->attempt = attempt + 1;
 
@@ -186,13 +190,15 @@ bool TrialRun::Attempt(int attempt, bool for_walk) {
   mission::AttemptEnd end;
   end.overload = ctl.overload().has_value();
   end.fault_joint = ctl.fault() ? ctl.fault()->joint : -1;
-  may_retry_ = mission_.Retry(attempt, end, ReadBus(sim_));
+  const control::BusReadings bus = ReadBus(sim_);
+  may_retry_ = mission_.Retry(attempt, end, bus);
+  may_act_ = mission_.MayActAgain(end, bus);
   return may_retry_;
 }
 
 // the leg and the key point of the first attempt, and the true key point it stands for
 void TrialRun::RecordFirstAttempt(const control::ManipulationController& ctl,
-                                  const std::vector<int>& legs) {
+                                  const scenario::BehaviourSpec& b, const std::vector<int>& legs) {
   r_.leg = legs.size() == 2 ? "both" : kLegNames[legs[0]];
   const Eigen::Vector3d kp_body =
       ctl.plans()[0].key_point_m + Eigen::Vector3d(ctl.shift().x(), ctl.shift().y(), 0);
@@ -204,7 +210,7 @@ void TrialRun::RecordFirstAttempt(const control::ManipulationController& ctl,
   truth.key_points_m =
       TrueKeyPoints(world_.objects[nearest_].spec, r_.object_start_m[nearest_], floor_z);
   // the true counterpart of the key point the controller used (mirrored for a right leg)
-  const Eigen::Vector3d t = legipulation::KeyPointFor(behaviour_, legs[0], truth);
+  const Eigen::Vector3d t = legipulation::KeyPointFor(b, legs[0], truth);
   r_.key_point_truth_m = {t.x(), t.y(), t.z()};
   r_.key_point_error_m = (t - kp_body).norm();
 }

@@ -36,12 +36,14 @@ class TrialRun {
   void Look();
   // one manipulation on what perception reported; false when there is to be no other.
   // for_walk: on the look before the walk, a box in the walk's way though out of the corridor
-  bool Attempt(int attempt, bool for_walk = false);
+  // behaviour: the one to run (default: the scenario's)
+  bool Attempt(int attempt, bool for_walk = false,
+               const scenario::BehaviourSpec* behaviour = nullptr);
   mission::WalkPath PlanTheWalk(const scenario::WalkSpec& rest);  // a look, the path from it
   void WalkAround(WalkWatch* watch);
   bool WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* watch, double* progress);
   void RecordFirstAttempt(const control::ManipulationController& ctl,
-                          const std::vector<int>& legs);
+                          const scenario::BehaviourSpec& b, const std::vector<int>& legs);
   void RecordAttemptEnd(const control::ManipulationController& ctl, const std::vector<int>& legs,
                         double t0);
   void Observe();
@@ -63,6 +65,7 @@ class TrialRun {
   double cpu0_ = ThreadCpuMs();
   TrialRecord r_;
   scenario::BehaviourSpec behaviour_;
+  scenario::BehaviourSpec at_feet_;  // walk.around: walk.at_feet_behaviour
   scenario::ServoConfig servo_;
   sim::WorldSpec world_;
   sim::Simulation sim_;
@@ -83,8 +86,9 @@ class TrialRun {
   int in_path_at_end_ = -1;  // the nearest obstacle in the corridor at the end, -1 when none
   bool manipulated_ = false;
   bool last_fault_abort_ = false;
-  bool walk_refused_ = false;
-  bool may_retry_ = true;  // the mission allows another attempt after the last one  // the scenario's walk was not made: no way past within the lane
+  bool walk_refused_ = false;  // the scenario's walk was not made: no way past within the lane
+  bool may_retry_ = true;  // the mission allows another attempt after the last one
+  bool may_act_ = true;    // the mission allows another manipulation at all (the walk's pushes)
   double drift_ = 0;  // metre: the torso's horizontal displacement before any walk
 };
 

@@ -116,10 +116,11 @@ nlohmann::json Provenance(const scenario::Scenario& s, const TrialOptions& o) {
 // The scenario's behaviour from the behaviours file. Throws legi::InputError naming the
 // scenario's key, the known behaviours and the file it read (its full path, as every model
 // file's error does: it tells which checkout's models/ were read).
-scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o) {
+scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o,
+                                       const std::string& name, const std::string& key) {
   const std::string behaviours_file = BehavioursFile(o);
   auto behaviours = scenario::LoadBehaviours(behaviours_file, s.model);
-  auto bit = behaviours.find(s.behaviour);
+  auto bit = behaviours.find(name);
   if (bit == behaviours.end()) {
     std::string known;
     std::vector<std::string> names;
@@ -127,9 +128,9 @@ scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialO
       known += (known.empty() ? "" : ", ") + kv.first;
       names.push_back(kv.first);
     }
-    const std::string nearest = NearestName(s.behaviour, names);
-    throw InputError(s.file, "behaviour",
-                     "'" + s.behaviour + "' is not in " + behaviours_file +
+    const std::string nearest = NearestName(name, names);
+    throw InputError(s.file, key,
+                     "'" + name + "' is not in " + behaviours_file +
                          (nearest.empty() ? "" : " (did you mean " + nearest + "?)") +
                          " (known: " + known + ")");
   }
@@ -140,6 +141,9 @@ scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialO
 
 void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
   TrialBehaviour(s, o);
+  if (s.walk.enabled && s.walk.around) {
+    TrialBehaviour(s, o, s.walk.at_feet_behaviour, "walk.at_feet_behaviour");
+  }
   sim::WorldSpec world = TrialWorld(s, SeedsOf(s, o), o.files);
   sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos, s.model));
   sim::CheckPlacement(s, sim);

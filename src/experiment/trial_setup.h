@@ -28,9 +28,13 @@ void CheckWalk(const scenario::Scenario& s, const control::StanceController& sta
 // checks the objects' placement, builds the plant, resets the simulation to its stance
 // keyframe and returns the stance joint angles
 JointArray AtStance(const scenario::Scenario& s, const TrialSeeds& seeds, sim::Simulation& sim);
-// The scenario's behaviour from the behaviours file. Throws legi::InputError naming the
-// scenario's key, the known behaviours and the file it read.
-scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o);
+// The behaviour `name` (the scenario's `key`: by default its behaviour) from the behaviours
+// file. Throws legi::InputError naming the scenario's key, the known behaviours and the file.
+scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o,
+                                       const std::string& name, const std::string& key);
+inline scenario::BehaviourSpec TrialBehaviour(const scenario::Scenario& s, const TrialOptions& o) {
+  return TrialBehaviour(s, o, s.behaviour, "behaviour");
+}
 // The robot's legs as the robot knows them, body frame: each link from its joint to the next
 // (mount, joints, tip) at the encoders' angles q, for perception to leave out. The radius:
 // the URDF's links (12 mm, the tip 15 mm) and 2 cm for the depth noise and the 1 cm voxels.

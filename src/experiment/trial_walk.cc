@@ -52,16 +52,24 @@ void TrialRun::Walk() {
 void TrialRun::WalkAround(WalkWatch* watch) {
   TrialRecord::Walk& w = r_.walk;
   double progress = 0;  // metre along the line, the walk's own odometry
+  int pushes = 0;       // the walk's own manipulations (walk.pushes)
   for (int look = 0; look < kMostLooks && s_.walk.distance_m - progress > kArrivedM; ++look) {
     scenario::WalkSpec rest = s_.walk;
     rest.distance_m = s_.walk.distance_m - progress;
     mission::WalkPath path = PlanTheWalk(rest);
-    while (!path.passable && may_retry_ && mission_.LookBefore(r_.attempts)) {
+    if (video_) video_->ShowLook(sim_, perception_.Latest(), path, look + 1);
+    while (!path.passable && may_act_ && pushes < s_.walk.pushes) {
+      ++pushes;
       const int before = r_.attempts;
-      Attempt(r_.attempts, true);
+      // a box at the front feet is moved ahead of them (walk.at_feet_behaviour), any other
+      // pushed again by the scenario's behaviour
+      const scenario::BehaviourSpec& b = path.at_feet ? at_feet_ : behaviour_;
+      w.plan += (w.plan.empty() ? "" : "; ") + path.why + "; so " + b.name;
+      Attempt(r_.attempts, true, &b);
       if (r_.attempts == before) break;  // not acted on
       Observe();
       path = PlanTheWalk(rest);
+      if (video_) video_->ShowLook(sim_, perception_.Latest(), path, look + 1);
     }
     w.plan += (w.plan.empty() ? "" : "; ") + path.why;
     if (std::abs(path.offset_m) > std::abs(w.offset_m)) w.offset_m = path.offset_m;
@@ -93,7 +101,12 @@ bool TrialRun::WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* 
     // a part mostly across takes half the stride: at the full stride the stance circle's
     // sideways reach loaded a middle leg's femur past its threshold, and 4 of 50 course trials
     // ended in its protective shutdown (none of 10 at half)
-    if (std::abs(part.direction.y()) > std::abs(part.direction.x())) p.stride_m /= 2;
+    // and steps one leg at a time (wave): on a tripod, the one middle leg of its side held its
+    // femur over the threshold at the first step across in 6 of 30 Object 2 walks
+    if (std::abs(part.direction.y()) > std::abs(part.direction.x())) {
+      p.stride_m /= 2;
+      p.gait = "wave";
+    }
     control::WalkController ctl(stance_, p);
     // the odometry may stretch the cruise (Replan: up to twice the distance)
     const double longest = 2 * p.distance_m / p.speed_m_s + 3 * ctl.period_s();

@@ -24,9 +24,10 @@ std::vector<int> ChooseLegs(scenario::LegChoice choice, const scenario::Behaviou
   } else if (choice == LegChoice::kAR) {
     legs = {kLegAR};
   } else {
-    // auto: sweep the obstacle towards the side it already leans to, from the other side; the
-    // other front leg when that one cannot
-    int first = o.center_m.y() <= 0 ? kLegAL : kLegAR;
+    // auto: sweep the obstacle towards the side it already leans to, from the other side (or,
+    // own_side, act on it from its own side); the other front leg when that one cannot
+    const bool right = o.center_m.y() <= 0;
+    int first = right != b.own_side ? kLegAL : kLegAR;
     int other = first == kLegAL ? kLegAR : kLegAL;
     legs = {unusable[first] ? other : first};
   }

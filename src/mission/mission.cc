@@ -41,7 +41,8 @@ std::string Mission::Overloaded(const control::BusReadings& bus) const {
 }
 
 Act Mission::Decide(const std::optional<perception::Detection>& latest,
-                    const control::BusReadings& bus, bool for_walk) const {
+                    const control::BusReadings& bus, bool for_walk,
+                    const scenario::BehaviourSpec* behaviour) const {
   Act a;
   if (!latest || !latest->detected || (!for_walk && !InPath(*latest))) return a;
   if (const std::string over = Overloaded(bus); !over.empty()) {
@@ -53,7 +54,9 @@ Act Mission::Decide(const std::optional<perception::Detection>& latest,
   a.obstacle.center_m = det.box.center_m;
   a.obstacle.ground_z_m = det.ground_found ? -det.ground.offset_m : 0.0;
   a.not_supporting = LegsWithHardwareError(bus);
-  a.legs = legipulation::ChooseLegs(leg_, behaviour_, a.obstacle, a.not_supporting);
+  a.legs = behaviour ? legipulation::ChooseLegs(scenario::LegChoice::kAuto, *behaviour,
+                                                a.obstacle, a.not_supporting)
+                     : legipulation::ChooseLegs(leg_, behaviour_, a.obstacle, a.not_supporting);
   if (a.legs.empty()) {
     a.why_not = "no leg left to manipulate with (a servo reports a hardware error)";
     return a;
@@ -63,7 +66,11 @@ Act Mission::Decide(const std::optional<perception::Detection>& latest,
 }
 
 bool Mission::Retry(int attempt, const AttemptEnd& end, const control::BusReadings& bus) const {
-  if (attempt + 1 >= attempts_ || end.overload) return false;
+  return attempt + 1 < attempts_ && MayActAgain(end, bus);
+}
+
+bool Mission::MayActAgain(const AttemptEnd& end, const control::BusReadings& bus) const {
+  if (end.overload) return false;
   return !(end.fault_joint >= 0 && bus.hardware_error[end.fault_joint]);
 }
 

@@ -154,7 +154,9 @@ WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stan
   if (along.lo < front_x + walk.stride_m / 2 + m.legs_m) {
     std::snprintf(text, sizeof text, ": it is at the front feet, %.2f m ahead of them",
                   along.lo - front_x);
-    return NoWay(Seen(box) + text);
+    WalkPath path = NoWay(Seen(box) + text);
+  path.at_feet = true;
+    return path;
   }
   // the smallest sideways step within the lane that clears it, left or right
   const double most = walk.lane_m - m.lane_m;

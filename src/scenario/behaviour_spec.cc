@@ -62,8 +62,9 @@ BehaviourSpec ReadBehaviour(const YAML::Node& node, const std::string& path,
   MapReader r(node, path, "behaviours." + b.name);
   b.description = r.Get<std::string>("description", "a string", "");
   std::string legs = OneOf(r, r.Key("legs"), r.Get<std::string>("legs", "a string", "one"),
-                           std::vector<std::string>{"one", "both"});
+                           std::vector<std::string>{"one", "both", "own_side"});
   b.both_legs = legs == "both";
+  b.own_side = legs == "own_side";
   b.key_point = r.Get<int>("key_point", "an integer");
   if (b.key_point < 1 || b.key_point > 5) r.Fail(r.Key("key_point"), "must be 1..5 (Figure 4)");
   b.tip_speed_m_s = r.Get<double>("tip_speed_m_s", "a number", b.tip_speed_m_s);

@@ -95,7 +95,9 @@ class Reader : public FieldVisitor {
       if (required) r_.Fail(full, "missing (required)");
       return;
     }
-    *value = OneOf(r_, full, r_.Get<std::string>(key, "a string"), allowed);
+    const std::string word = r_.Get<std::string>(key, "a string");
+    // no list: any word, checked where it is used (a behaviour's name, against its file)
+    *value = allowed.empty() ? word : OneOf(r_, full, word, allowed);
   }
 
   void Integer(const char* key, long long* value, long long lo, long long hi,

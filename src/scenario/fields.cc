@@ -47,6 +47,16 @@ void VisitRandomize(Randomize& r, FieldVisitor& v) {
             [&](FieldVisitor& inner) { VisitPlant(r.plant, inner); });
 }
 
+namespace {
+// an int field through the visitors' whole-number type
+void IntField(FieldVisitor& v, const char* key, int* value, long long lo, long long hi,
+              const FieldText& text) {
+  long long x = *value;
+  v.Integer(key, &x, lo, hi, text);
+  *value = static_cast<int>(x);
+}
+}  // namespace
+
 void VisitWalk(WalkSpec& w, FieldVisitor& v) {
   v.Number("distance_m", &w.distance_m, NumberRule().Above(0).AtMost(20).Required(),
            {"metre", "the body's commanded travel, ramps included"});
@@ -78,6 +88,15 @@ void VisitWalk(WalkSpec& w, FieldVisitor& v) {
            {"metre", "with `around`: how far the robot walks straight before it stops and looks "
                      "again (a look covers the passthrough's 0.65 m ahead of the body, 0.45 m "
                      "ahead of the front feet)"});
+  v.Word("at_feet_behaviour", &w.at_feet_behaviour, {}, false,
+         "a name in `models/behaviours.yaml`",
+         {"word", "with `around`: the behaviour run on a box the plan finds at the front feet "
+                  "(within half a stride and its margin), where a step aside would take them "
+                  "along its face; the default pushes it straight ahead, clear of them"});
+  IntField(v, "pushes", &w.pushes, 0, 20,
+           {"count", "with `around`: manipulations the walk may make on boxes in its way, over "
+                     "the whole walk, beyond the scenario's `attempts` (none after an overload "
+                     "abort, nor with a servo off)"});
 }
 
 void VisitExpect(Expect& e, FieldVisitor& v) {
@@ -115,13 +134,6 @@ void VisitNoise(DepthNoiseParams& n, FieldVisitor& v) {
            {"millimetre", "output quantisation"});
 }
 
-// an int field through the visitors' whole-number type
-void IntField(FieldVisitor& v, const char* key, int* value, long long lo, long long hi,
-              const FieldText& text) {
-  long long x = *value;
-  v.Integer(key, &x, lo, hi, text);
-  *value = static_cast<int>(x);
-}
 }  // namespace
 
 void VisitCamera(CameraParams& c, FieldVisitor& v) {

@@ -326,6 +326,13 @@ TEST(ChooseLegs, TheObstaclesSideThenTheOtherFrontLegWhenOneIsOut) {
   PerLeg<bool> both_out = al_out;
   both_out[ar] = true;
   EXPECT_TRUE(legipulation::ChooseLegs(scenario::LegChoice::kAuto, push, right, both_out).empty());
+  // legs: own_side (the walk's nudge_ahead) acts from the obstacle's own side, the other leg
+  // when that one is out
+  const auto& nudge = behaviours.at("nudge_ahead");
+  ASSERT_TRUE(nudge.own_side);
+  EXPECT_EQ(legipulation::ChooseLegs(scenario::LegChoice::kAuto, nudge, right), std::vector<int>{ar});
+  EXPECT_EQ(legipulation::ChooseLegs(scenario::LegChoice::kAuto, nudge, left), std::vector<int>{al});
+  EXPECT_EQ(legipulation::ChooseLegs(scenario::LegChoice::kAuto, nudge, left, al_out), std::vector<int>{ar});
 }
 
 TEST(OverloadMonitor, PerJointThresholdsOnWatchedLegsOnly) {

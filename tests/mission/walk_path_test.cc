@@ -107,12 +107,16 @@ TEST_F(WalkPathTest, WhatCannotBePassedWithinTheLaneIsSaid) {
   EXPECT_TRUE(wide.legs.empty());
   EXPECT_NE(wide.why.find("no way past"), std::string::npos) << wide.why;
   walk.lane_m = 0.03;
-  EXPECT_FALSE(Plan(Box(0.45, -0.33, 0.04, 0.115)).passable);
+  const WalkPath narrow = Plan(Box(0.45, -0.33, 0.04, 0.115));
+  EXPECT_FALSE(narrow.passable);
+  EXPECT_FALSE(narrow.at_feet) << "0.15 m ahead of the feet, too wide for the lane: " << narrow.why;
   // at the front feet (0.20 m ahead of the body): not stepped past, whatever the lane
   walk.lane_m = 0.10;
   const WalkPath at_feet = Plan(Box(0.30, -0.33, 0.04, 0.115));  // its near face at x 0.20
   EXPECT_FALSE(at_feet.passable);
   EXPECT_NE(at_feet.why.find("at the front feet"), std::string::npos) << at_feet.why;
+  EXPECT_TRUE(at_feet.at_feet) << "for the walk to move it (walk.at_feet_behaviour)";
+
 }
 
 }  // namespace

@@ -57,15 +57,19 @@ class Mission {
 
   // act on the newest detection of the look, with the bus as last read? for_walk: the box is
   // in the walk's way (mission/walk_path.h found no way past it), whether or not it is in the
-  // path corridor
+  // path corridor; with `behaviour` (the walk's own, walk.at_feet_behaviour) its legs are
+  // chosen by its rule, not by the scenario's `leg`
   Act Decide(const std::optional<perception::Detection>& latest, const control::BusReadings& bus,
-             bool for_walk = false) const;
+             bool for_walk = false, const scenario::BehaviourSpec* behaviour = nullptr) const;
 
   // after attempt k (from 0) ended so: another look and attempt? Not after an overload (the
   // obstacle is too heavy for the leg: the paper's behaviour), not after a servo fault whose
   // servo still reports a hardware error (it stays off until a power cycle), not past the
   // scenario's attempts. Lost status packets are not final.
   bool Retry(int attempt, const AttemptEnd& end, const control::BusReadings& bus) const;
+  // after a manipulation ended so, may the robot manipulate again at all (the walk's pushes)?
+  // Not after an overload, nor with a servo reporting a hardware error.
+  bool MayActAgain(const AttemptEnd& end, const control::BusReadings& bus) const;
 
   // walk at the end? Only with every servo answering without a hardware error (a leg with a
   // servo off cannot carry its share of a gait) and none at or over its threshold. why gets

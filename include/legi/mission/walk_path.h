@@ -27,6 +27,7 @@ struct WalkPath {
   std::vector<WalkLeg> legs;  // in order; empty when there is no way past
   double offset_m = 0;        // the sideways step: the torso's offset from the line, left +
   bool passable = true;       // false: no offset within the lane clears the obstacle
+  bool at_feet = false;       // not passable for the box is at the front feet (moved, it may be)
   std::string why;            // what the plan did and why, for the record
 };
 

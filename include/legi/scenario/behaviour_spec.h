@@ -34,6 +34,9 @@ struct BehaviourSpec {
   std::string name;
   std::string description;
   bool both_legs = false;  // "both": each front leg on its own (mirrored) trajectory
+  // "own_side": one leg, the front leg on the obstacle's side (else "one": the other one,
+  // which sweeps it towards the side it leans to)
+  bool own_side = false;
   int key_point = 4;       // the paper's numbering, 1..5, for the left leg
   // metre per second: the tip's speed along the behaviour's segments (the push); 0.15 is the
   // middle of the sweep speeds that worked on the prototype (docs/robot.md: 0.12-0.18 m/s)

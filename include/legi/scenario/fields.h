@@ -47,7 +47,8 @@ class FieldVisitor {
   virtual ~FieldVisitor() = default;
   virtual void Number(const char* key, double* value, const NumberRule& rule,
                       const FieldText& text) = 0;
-  // a word from `allowed` (the docs may explain each: allowed_text, "" to list them)
+  // a word from `allowed` (the docs may explain each: allowed_text, "" to list them); an empty
+  // `allowed` takes any word, checked where it is used (allowed_text then says against what)
   virtual void Word(const char* key, std::string* value, const std::vector<std::string>& allowed,
                     bool required, const char* allowed_text, const FieldText& text) = 0;
   // a whole number within [lo, hi]

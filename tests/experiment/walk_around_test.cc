@@ -1,0 +1,91 @@
+// Whole trials with walk.around: the robot looks, plans its path from what it sees, moves what is
+// in the feet's way and steps past the rest, within its lane and never touching an obstacle.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "legi/experiment/trial.h"
+#include "legi/scenario/scenario.h"
+#include "test_util.h"
+
+namespace legi {
+namespace {
+
+bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// what every walk around must keep, whatever its outcome: no protective shutdown, no fall, no
+// obstacle touched while walking, the legs at stance at the end
+void ExpectSafe(const experiment::TrialRecord& r) {
+  EXPECT_FALSE(r.shutdown) << r.note;
+  EXPECT_FALSE(r.robot_fell) << r.note;
+  EXPECT_FALSE(r.walk.obstacle_contact)
+      << r.walk.contact_robot_body << " touched " << r.walk.contact_object << " at "
+      << r.walk.contact_time_s << " s; plan: " << r.walk.plan;
+}
+
+// a post beside the right feet's line, 0.45 m ahead: outside the torso's corridor, so nothing
+// is pushed, but in the right legs' path
+scenario::Scenario PostBeside(double lane_m) {
+  scenario::Scenario s = scenario::ParseScenario(R"(
+name: post_beside
+seed: 1
+trials: 1
+surface: concrete
+objects:
+  - {name: post, shape: box, size_mm: [40, 100, 150], fixed: true, position_mm: [450, -330]}
+walk: {distance_m: 1.0, gait: tripod, speed_m_s: 0.08, around: true}
+expect: {outcome: no_obstacle}
+)",
+                                                 "post_beside.yaml");
+  s.walk.lane_m = lane_m;
+  return s;
+}
+
+// the paper's push leaves Object 2 a few cm ahead of the right front foot, where a step aside
+// would take that foot along its face: the walk moves it ahead first (walk.at_feet_behaviour),
+// then steps past it
+TEST(WalkAround, ABoxAtTheFrontFeetIsMovedAheadAndThenPassedWithoutContact) {
+  scenario::Scenario s =
+      scenario::LoadScenario(test::Source("scenarios/walk/walk_object2_carpet.yaml"));
+  s.walk.around = true;
+  experiment::TrialOptions o;
+  const experiment::TrialRecord r = experiment::RunTrial(s, o);
+  ExpectSafe(r);
+  EXPECT_TRUE(Has(r.walk.plan, "at the front feet")) << r.walk.plan;
+  EXPECT_TRUE(Has(r.walk.plan, "so nudge_ahead")) << r.walk.plan;
+  EXPECT_TRUE(Has(r.walk.plan, "past the box")) << r.walk.plan;
+  EXPECT_TRUE(r.walk.reached_goal) << r.walk.goal_error_m << " m off; " << r.note;
+  EXPECT_TRUE(r.walk.in_lane) << r.walk.max_lane_offset_m;
+  EXPECT_EQ(r.outcome, scenario::Outcome::kCleared) << r.note;
+}
+
+// the post is stepped past on its left, within the lane, and the robot reaches its goal
+TEST(WalkAround, APostBesideTheFeetsLineIsSteppedPastWithoutContact) {
+  experiment::TrialOptions o;
+  const experiment::TrialRecord r = experiment::RunTrial(PostBeside(0.10), o);
+  ExpectSafe(r);
+  EXPECT_EQ(r.attempts, 0) << "nothing in the corridor to push";
+  EXPECT_TRUE(Has(r.walk.plan, "past the box")) << r.walk.plan;
+  EXPECT_GT(r.walk.offset_m, 0) << "to the post's left, away from it";
+  EXPECT_TRUE(r.walk.reached_goal) << r.walk.goal_error_m << " m off; " << r.note;
+  EXPECT_TRUE(r.walk.in_lane) << r.walk.max_lane_offset_m;
+}
+
+// in a lane too narrow to step past it, the post is pushed (it is fixed: the push is abandoned
+// on its overload) and the walk is not made: blocked, at stance, the post never walked into
+TEST(WalkAround, ALaneTooNarrowForTheStepEndsInAPushOrBlockedNeverInAContact) {
+  experiment::TrialOptions o;
+  const experiment::TrialRecord r = experiment::RunTrial(PostBeside(0.03), o);
+  ExpectSafe(r);
+  EXPECT_TRUE(Has(r.walk.plan, "no way past")) << r.walk.plan;
+  EXPECT_TRUE(Has(r.walk.plan, "so push_aside")) << r.walk.plan;
+  EXPECT_GE(r.attempts, 1) << "a further push before giving up";
+  EXPECT_EQ(r.outcome, scenario::Outcome::kBlocked) << r.note;
+  EXPECT_TRUE(r.leg_at_stance) << r.note;
+  EXPECT_LT(r.walk.distance_m, 0.05) << "not walked into the post";
+}
+
+}  // namespace
+}  // namespace legi
