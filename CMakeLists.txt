@@ -64,8 +64,8 @@ set(LEGI_DEFAULT_ROOT "${PROJECT_SOURCE_DIR}")
 
 # modules in the order of docs/architecture.md, each using only the ones before it, but for
 # media (experiment links it; CMake does not mind the order)
-foreach(module common scenario trajectory kinematics perception sim sensor legipulation control
-               mission experiment batch media cli)
+foreach(module common scenario trajectory kinematics perception sim sensor rosbag legipulation
+               control mission experiment batch media cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})
   endif()

@@ -20,6 +20,10 @@ packages=(
   ffmpeg python3-matplotlib
   universal-ctags   # tools/function_lengths.sh (the source-size test)
   slurm-wlm munge   # the Slurm test (tests/slurm) starts a single-node cluster of its own
+  # run --bag: ROS 1 bags with Debian's rosbag (ROS 2's pluginlib and class_loader headers
+  # come with it); python3-rosbag reads them back in the tests and tools/plot_bag.py
+  librosbag-dev libroscpp-dev libsensor-msgs-dev libvisualization-msgs-dev libtf2-ros-dev
+  libtf2-msgs-dev python3-rosbag
 )
 if [[ $install == 1 ]]; then
   missing=()
