@@ -38,6 +38,10 @@ pid_t Spawn(const BatchOptions& o, const Job& job) {
   fs::create_directories(dir);
   std::vector<std::string> args = {o.executable, "run", job.scenario->file, "--trial",
                                    std::to_string(job.trial), "--out", dir};
+  if (o.bags) {
+    args.push_back("--bag");
+    args.push_back(dir + "/trial.bag");
+  }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

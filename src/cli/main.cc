@@ -21,6 +21,7 @@
 #include "legi/experiment/perceive.h"
 #include "legi/experiment/trial.h"
 #include "legi/perception/perceive.h"
+#include "legi/rosbag/bag.h"
 #include "legi/scenario/fields.h"
 #include "options.h"
 
@@ -89,6 +90,7 @@ int Slurm(legi::batch::SlurmOptions slo, std::vector<std::string> extras) {
     for (auto& in : bo.inputs) slo.task_args.push_back(Absolute(in));
     passed_on("--trials");
     passed_on("--trial-timeout");
+    if (bo.bags) slo.task_args.push_back("--bags");
     slo.merge_args = slo.task_args;
     if (!bo.baseline.empty()) with(&slo.merge_args, "--baseline", Absolute(bo.baseline));
     if (!bo.junit.empty()) with(&slo.merge_args, "--junit", Absolute(bo.junit));
@@ -177,7 +179,8 @@ legi::scenario::Scenario FromRecord(const std::string& record, legi::experiment:
 }
 
 int Run(const std::string& file, const std::string& from, int trial, bool seed_given,
-        long long seed, std::string out, const std::string& video, const std::string& log) {
+        long long seed, std::string out, const std::string& video, const std::string& log,
+        const std::string& bag) {
   legi::experiment::TrialOptions o;
   legi::scenario::Scenario s;
   if (!from.empty()) {
@@ -191,6 +194,7 @@ int Run(const std::string& file, const std::string& from, int trial, bool seed_g
   }
   o.log_dir = log;
   o.video = video;
+  o.bag = bag;
   // without --out the record goes to results/run/<scenario>/<trial>, and the line says where
   if (out.empty()) out = "results/run/" + s.name + "/" + std::to_string(o.trial);
   legi::experiment::TrialRecord r = legi::experiment::RunTrial(s, o);
@@ -253,7 +257,8 @@ int Perceive(const std::string& p_scenario, const std::string& p_cloud, const st
 int RunCommand(Commands& c) {
   if (*c.run) {
     const RunArgs& a = c.run_args;
-    return Run(a.file, a.from, a.trial, a.seed_opt->count() > 0, a.seed, a.out, a.video, a.log);
+    return Run(a.file, a.from, a.trial, a.seed_opt->count() > 0, a.seed, a.out, a.video, a.log,
+               a.bag);
   }
   if (*c.batch) {
     if (!c.shard.empty()) {
@@ -278,6 +283,11 @@ int RunCommand(Commands& c) {
     nlohmann::json j = legi::batch::BatchStatus(c.status_args.dir);
     std::fputs((c.status_args.json ? j.dump(2) + "\n"
                                    : legi::batch::StatusText(c.status_args.dir, j)).c_str(),
+               stdout);
+    return kExitOk;
+  }
+  if (*c.bag_info) {
+    std::fputs(legi::rosbag::SummaryText(legi::rosbag::Summarise(c.bag_info_args.file)).c_str(),
                stdout);
     return kExitOk;
   }

@@ -78,7 +78,17 @@ CLI::App* AddRun(CLI::App* app, RunArgs* a) {
                   "Output folder for result.json (default: results/run/SCENARIO/K)");
   run->add_option("--video", a->video, "Write an H.264 MP4 of the run");
   run->add_option("--log", a->log, "Write DIR/timeseries.csv (one row per control cycle)");
+  run->add_option("--bag", a->bag,
+                  "Write a ROS 1 bag of the run as it runs (joint states, TF, depth, markers, "
+                  "events; README: Bags)");
   return run;
+}
+
+CLI::App* AddBagInfo(CLI::App* app, BagInfoArgs* a) {
+  CLI::App* info = app->add_subcommand(
+      "bag-info", "What a bag holds: its topics, their types and message counts, its time span");
+  info->add_option("bag", a->file, "A ROS 1 bag (run --bag)")->required();
+  return info;
 }
 
 CLI::App* AddStatus(CLI::App* app, StatusArgs* a) {
@@ -141,6 +151,7 @@ void AddBatchOptions(CLI::App* c, batch::BatchOptions* bo, std::string* shard, b
   c->add_option("--junit", bo->junit, "Write a JUnit XML report");
   c->add_option("--trial-timeout", bo->trial_timeout_s, "Seconds before a trial is killed")
       ->check(Positive())->capture_default_str();
+  c->add_flag("--bags", bo->bags, "Write a ROS 1 bag of each trial into its folder (trial.bag)");
 }
 
 void AddSweepOptions(CLI::App* c, batch::SweepOptions* so, std::string* shard, bool full) {
@@ -186,6 +197,7 @@ void AddCommands(CLI::App* app, Commands* c) {
   c->status = AddStatus(app, &c->status_args);
   c->merge = AddMerge(app, &c->merge_args);
   c->perceive = AddPerceive(app, &c->perceive_args);
+  c->bag_info = AddBagInfo(app, &c->bag_info_args);
 }
 
 }  // namespace legi::cli

@@ -14,10 +14,15 @@ namespace legi::cli {
 
 // `run`'s arguments
 struct RunArgs {
-  std::string file, from, out, video, log;
+  std::string file, from, out, video, log, bag;
   int trial = 0;
   long long seed = 0;
   CLI::Option* seed_opt = nullptr;  // given: the seed overrides the scenario's
+};
+
+// `bag-info`'s arguments
+struct BagInfoArgs {
+  std::string file;
 };
 
 // `status`'s arguments
@@ -42,7 +47,7 @@ struct PerceiveArgs {
 // Commands does not move once its options are added).
 struct Commands {
   CLI::App *run = nullptr, *batch = nullptr, *sweep = nullptr, *slurm = nullptr,
-           *status = nullptr, *merge = nullptr, *perceive = nullptr;
+           *status = nullptr, *merge = nullptr, *perceive = nullptr, *bag_info = nullptr;
   RunArgs run_args;
   batch::BatchOptions bo;
   std::string shard;
@@ -52,6 +57,7 @@ struct Commands {
   StatusArgs status_args;
   MergeArgs merge_args;
   PerceiveArgs perceive_args;
+  BagInfoArgs bag_info_args;
 };
 
 // the subcommands, in the order of the help

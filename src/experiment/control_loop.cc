@@ -54,14 +54,19 @@ void ControlLoop::Stand(double seconds) {
         CpuScope cpu(&physics_cpu_ms_);
         sim_.BusCycle();
       }
-      CpuScope cpu(&control_cpu_ms_);
-      const control::BusReadings bus = ReadBus(sim_);
-      for (int k = 0; k < kJoints && !seen; ++k) {
-        if (bus.fresh[k] && std::abs(bus.efforts[k]) >= threshold[JointType(k)]) {
-          stand_events_.push_back({sim_.time(), k, bus.efforts[k]});
-          seen = true;
+      control::BusReadings bus;
+      {
+        CpuScope cpu(&control_cpu_ms_);
+        bus = ReadBus(sim_);
+        for (int k = 0; k < kJoints && !seen; ++k) {
+          if (bus.fresh[k] && std::abs(bus.efforts[k]) >= threshold[JointType(k)]) {
+            stand_events_.push_back({sim_.time(), k, bus.efforts[k]});
+            seen = true;
+          }
         }
       }
+      ++bus_cycles_;
+      for (LoopObserver* o : observers_) o->OnBusCycle(sim_, bus);
     }
     Step();
   }
@@ -84,6 +89,8 @@ void ControlLoop::Run(Controller& ctl, double max_s, const char* what, Notify no
       const auto& out = ctl.Tick(t, bus);  // the controller's own, until its next Tick
       physics_cpu_ms_ += cpu1 - cpu0;
       control_cpu_ms_ += ThreadCpuMs() - cpu1;
+      ++bus_cycles_;
+      for (LoopObserver* o : observers_) o->OnBusCycle(sim_, bus);
       notify(t, bus, out);
       for (int k = 0; k < kJoints; ++k) sim_.servos().SetGoal(k, out.goals[k], out.goal_velocity[k]);
     }

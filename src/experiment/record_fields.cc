@@ -209,6 +209,10 @@ void VisitSensing(const TrialRecord& r, RecordVisitor& v) {
   v.Field({"sim_time_s", "second",
            "simulation time at the end of the trial", 15},
           r.sim_time_s);
+  v.Field({"bus_cycles", "integer",
+           "the servos' bus cycles the trial ran (standing, manipulating and walking): the "
+           "controller's readings, one `/joint_states` message each in a bag (`run --bag`)"},
+          r.bus_cycles);
   v.Field({"wall_time_s", "second",
            "wall time the trial took", 16},
           r.wall_time_s);
@@ -220,7 +224,8 @@ void VisitSensing(const TrialRecord& r, RecordVisitor& v) {
            "model and a fault's extra noise), `camera_other` (the rest of a capture: the frame "
            "faults' draws, copies), `perception` (the pipeline on each frame), `recording` (the "
            "time series and the video's rendering; ffmpeg's encoding runs in a process of its "
-           "own and is not counted), `other` (the rest: the loop, scoring), `total`; like "
+           "own and is not counted), `bag` (`run --bag`'s messages, clouds and writes; 0 "
+           "without one), `other` (the rest: the loop, scoring), `total`; like "
            "`wall_time_s` it varies from run to run"},
           r.cpu_ms);
   v.Field({"video", "object",

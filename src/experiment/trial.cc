@@ -86,6 +86,12 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
   loop_.Observe(&faults_);
   loop_.Observe(&tracking_);
   if (s.walk.enabled) CheckWalk(s, stance_);
+  // the bag last: bad input above leaves no file
+  if (!o.bag.empty()) {
+    bag_ = std::make_unique<Bag>(sim_, o.bag, UrdfOf(o.files));
+    loop_.Observe(bag_.get());
+    perception_.on_frame = [this](const DepthImage& frame) { bag_->OnFrame(frame); };
+  }
 }
 
 int TrialRun::ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const {
@@ -127,6 +133,7 @@ void TrialRun::StandLooking(bool leave_out_legs) {
   perception_.looking = true;
   const int steps = loop_.StandSteps(o_.perceive_s);
   perception_.look_last_step_s = sim_.time() + (steps - 1) * sim_.timestep();
+  if (bag_) bag_->Event(sim_.time(), {{"event", "look"}});
   loop_.Stand(o_.perceive_s);
   perception_.looking = false;
 }
@@ -168,6 +175,10 @@ bool TrialRun::Attempt(int attempt, bool for_walk) {
     video_->attempt = attempt + 1;
     video_->ShowPlan(sim_, det, ctl, behaviour_.key_point - 1);
   }
+  if (bag_) {
+    bag_->attempt = attempt + 1;
+    bag_->StartAttempt(sim_, det, ctl);
+  }
   if (attempt == 0) RecordFirstAttempt(ctl, legs);
   EnsureLog();
   if (log_) log_->attempt = attempt + 1;
@@ -176,6 +187,7 @@ bool TrialRun::Attempt(int attempt, bool for_walk) {
   ++r_.attempts;
   const double t0 = sim_.time();
   loop_.Manipulate(ctl, o_.max_motion_s);
+  if (bag_) bag_->EndAttempt(sim_);
   RecordAttemptEnd(ctl, legs, t0);
   if (attempt == 0) {
     std::vector<std::array<double, 3>> poses;
@@ -320,6 +332,7 @@ void TrialRun::Finish() {
                    [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
   r_.warnings = sim_.Warnings();
   r_.sim_time_s = sim_.time();
+  r_.bus_cycles = loop_.bus_cycles();
 }
 
 TrialRecord TrialRun::Run() {
@@ -332,6 +345,12 @@ TrialRecord TrialRun::Run() {
   drift_ = Horizontal(sim_.Torso().position - start_.position);  // before any walk
   Walk();
   Finish();
+  if (bag_) {
+    bag_->Event(sim_.time(), {{"event", "outcome"},
+                              {"outcome", scenario::OutcomeName(r_.outcome)},
+                              {"success", r_.success}, {"note", r_.note}});
+    bag_->Finish();
+  }
   if (video_) {
     video_->Finish();
     const media::VideoStats& v = video_->stats();
@@ -352,6 +371,7 @@ TrialRecord TrialRun::Run() {
   cpu["camera_other"] = perception_.camera_cpu_ms - camera_.render_cpu_ms() - camera_.noise_cpu_ms();
   cpu["perception"] = perception_.perception_cpu_ms;
   cpu["recording"] = (video_ ? video_->cpu_ms : 0.0) + (log_ ? log_->cpu_ms : 0.0);
+  cpu["bag"] = bag_ ? bag_->cpu_ms : 0.0;  // run --bag: its messages, the cloud, the file
   double parts = 0;
   for (const auto& kv : cpu) parts += kv.second;
   cpu["total"] = ThreadCpuMs() - cpu0_;

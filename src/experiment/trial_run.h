@@ -16,6 +16,7 @@
 #include "legi/mission/mission.h"
 #include "legi/mission/walk_path.h"
 #include "legi/sensor/depth_camera.h"
+#include "observers/bag.h"
 #include "observers/fault_schedule.h"
 #include "observers/perception.h"
 #include "observers/time_series.h"
@@ -76,6 +77,7 @@ class TrialRun {
   FaultSchedule faults_;
   std::unique_ptr<Video> video_;
   std::unique_ptr<TimeSeries> log_;
+  std::unique_ptr<Bag> bag_;
 
   sim::TorsoPose start_;  // the settled torso: the body frame "at start"
   Corridor reachable_;    // the scorer's: the corridor's part the front legs can work in

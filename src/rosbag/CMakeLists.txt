@@ -9,7 +9,8 @@ foreach(lib rosbag_storage rostime roscpp_serialization cpp_common console_bridg
   find_library(LEGI_LIB_${lib} ${lib})
   list(APPEND LEGI_ROS_LIBS ${LEGI_LIB_${lib}})
 endforeach()
-if(NOT LEGI_ROSBAG_INCLUDE OR NOT LEGI_LIB_rosbag_storage OR NOT LEGI_LIB_class_loader)
+if(NOT LEGI_ROSBAG_INCLUDE OR NOT LEGI_LIB_rosbag_storage OR NOT LEGI_LIB_class_loader
+   OR NOT LEGI_LIB_cpp_common)
   message(FATAL_ERROR "run --bag needs Debian's librosbag-dev, libsensor-msgs-dev, "
                       "libvisualization-msgs-dev, libtf2-msgs-dev and pluginlib-dev "
                       "(tools/setup.sh installs them)")

@@ -37,6 +37,7 @@ struct BatchOptions {
   std::string junit;                // JUnit XML path; "" for none
   std::string executable;           // the legipulate binary that runs one trial
   double trial_timeout_s = 600;     // second: a trial running longer is killed and an error
+  bool bags = false;                // each trial writes a ROS 1 bag into its folder (trial.bag)
   // run no trial: summarise what `out` holds (the merge step of a job array); a trial nobody
   // published is listed in results.json's trials_missing and makes the exit code 1
   bool collect = false;

@@ -41,6 +41,9 @@ class LoopObserver {
   virtual void BeforeStep(sim::Simulation&) {}
   // after each physics step
   virtual void AfterStep(sim::Simulation&) {}
+  // each bus cycle, standing, manipulating or walking: what the controller read (the bag's
+  // joint states)
+  virtual void OnBusCycle(sim::Simulation&, const control::BusReadings&) {}
   // each control cycle of a manipulation, after the controller's tick and before its goals
   // reach the servos (an injected fault acts here)
   virtual void OnCycle(sim::Simulation&, const Cycle&) {}
@@ -84,6 +87,8 @@ class ControlLoop {
 
   sim::Simulation& sim() { return sim_; }
   int bus_steps() const { return bus_steps_; }
+  // bus cycles run so far (standing, manipulating, walking)
+  int64_t bus_cycles() const { return bus_cycles_; }
   // largest torso tilt from vertical after any step so far, degree
   double max_tilt_deg() const { return max_tilt_deg_; }
   // CPU time so far, millisecond: the physics steps (the servos' torques included, and the
@@ -100,6 +105,7 @@ class ControlLoop {
 
   sim::Simulation& sim_;
   int bus_steps_;
+  int64_t bus_cycles_ = 0;
   double max_tilt_deg_ = 0;
   double physics_cpu_ms_ = 0, control_cpu_ms_ = 0;
   std::vector<LoopObserver*> observers_;

@@ -27,6 +27,7 @@ struct TrialOptions {
   std::string behaviours = "";  // models/behaviours.yaml unless set
   std::string log_dir;          // when set: DIR/timeseries.csv, one row per control cycle
   std::string video;            // when set: an H.264 MP4 of the trial (third-person view)
+  std::string bag;              // when set: a ROS 1 bag of the trial, written as it runs
 };
 
 // The path corridor the obstacle must leave (docs/outcomes.md).
@@ -75,6 +76,7 @@ struct TrialRecord {
   double max_tilt_deg = 0;
   double torso_drift_m = 0;   // horizontal torso displacement from its settled position
   double sim_time_s = 0;
+  int64_t bus_cycles = 0;     // the servos' bus cycles run (every phase)
   double wall_time_s = 0;
   // CPU time by stage, millisecond: setup, physics, control, camera, perception, recording,
   // other, total (varies from run to run, as wall_time_s does)

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -42,6 +43,8 @@ class Perception : public LoopObserver {
   int detections = 0;                 // frames the pipeline ran on
   double camera_wall_s = 0, detect_wall_s = 0;
   double camera_cpu_ms = 0, perception_cpu_ms = 0;
+  // each frame the robot looked at, as it arrives (the bag's depth topics); unset: none
+  std::function<void(const DepthImage&)> on_frame;
 
   void BeforeStep(sim::Simulation& sim) override {
     if (!looking || !camera_.Due(sim.time())) return;
@@ -60,6 +63,7 @@ class Perception : public LoopObserver {
     // a frame no newer than the last one used is stale (a repeat or a late delivery)
     if (frame && frame->stamp_s > last_stamp_) {
       last_stamp_ = frame->stamp_s;
+      if (on_frame) on_frame(*frame);
       newest_ = std::move(frame);
       ++captures;
     }
