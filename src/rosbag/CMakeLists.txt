@@ -9,11 +9,24 @@ foreach(lib rosbag_storage rostime roscpp_serialization cpp_common console_bridg
   find_library(LEGI_LIB_${lib} ${lib})
   list(APPEND LEGI_ROS_LIBS ${LEGI_LIB_${lib}})
 endforeach()
-if(NOT LEGI_ROSBAG_INCLUDE OR NOT LEGI_LIB_rosbag_storage OR NOT LEGI_LIB_class_loader
-   OR NOT LEGI_LIB_cpp_common)
-  message(FATAL_ERROR "run --bag needs Debian's librosbag-dev, libsensor-msgs-dev, "
-                      "libvisualization-msgs-dev, libtf2-msgs-dev and pluginlib-dev "
-                      "(tools/setup.sh installs them)")
+option(LEGI_ROSBAG "Write ROS 1 bags (run --bag) with Debian's rosbag" ON)
+set(LEGI_HAVE_ROSBAG ON PARENT_SCOPE)
+if(NOT LEGI_ROSBAG OR NOT LEGI_ROSBAG_INCLUDE OR NOT LEGI_LIB_rosbag_storage
+   OR NOT LEGI_LIB_class_loader OR NOT LEGI_LIB_cpp_common)
+  # without them: the program builds, and --bag and bag-info are refused saying what to install
+  if(LEGI_ROSBAG)
+    message(WARNING "no ROS bags (run --bag): Debian's librosbag-dev, libsensor-msgs-dev, "
+                    "libvisualization-msgs-dev, libtf2-msgs-dev and pluginlib-dev are missing "
+                    "(tools/setup.sh installs them)")
+  endif()
+  set(LEGI_HAVE_ROSBAG OFF PARENT_SCOPE)
+  add_library(legi_rosbag_urdf OBJECT urdf_frames.cc)
+  target_link_libraries(legi_rosbag_urdf PUBLIC legi_common Eigen3::Eigen
+                        PRIVATE urdfdom::urdfdom_model)
+  add_library(legi_rosbag STATIC bag_stub.cc $<TARGET_OBJECTS:legi_rosbag_urdf>)
+  target_link_libraries(legi_rosbag PUBLIC legi_common Eigen3::Eigen
+                        PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge)
+  return()
 endif()
 
 # ROS's headers and libraries, for the two files here and for the tests that read bags back

@@ -1,3 +1,11 @@
+# a build without Debian's rosbag (src/rosbag/CMakeLists.txt): these tests cannot run, and say so
+if(NOT LEGI_HAVE_ROSBAG)
+  add_test(NAME rosbag/NotBuilt
+           COMMAND sh -c "echo 'skipped: legipulate was built without librosbag-dev (ROS bags)'; exit 77")
+  set_tests_properties(rosbag/NotBuilt PROPERTIES SKIP_RETURN_CODE 77)
+  return()
+endif()
+
 # the bag writer alone, and a trial's bag, read back with rosbag's C++ API (legi_ros: ROS's
 # headers and libraries)
 legi_add_test(rosbag_test SOURCES bag_test.cc LIBS legi_rosbag legi_ros)
