@@ -6,7 +6,7 @@ alone: a /joint_states, /tf and plant message for each of the record's bus cycle
 image, camera_info and cloud for each frame it looked at; /robot_description latched and
 holding the URDF; every link of that URDF, and the camera's optical frame, reaching odom through
 /tf_static and /tf; `bag-info` saying the same; `batch --bags` leaving a bag in the trial's
-folder. Then kills a trial with SIGKILL in the middle and opens what it left.
+folder; tools/plot_bag.py drawing it. Then kills a trial with SIGKILL in the middle and opens what it left.
 Exit 0 when all hold, 1 when one does not, 77 (skipped) without python3-rosbag.
 """
 import json
@@ -67,6 +67,11 @@ def check_run(legipulate, source, work):
           "/robot_description and /tf_static are latched")
     check_tf(bag)
     bag.close()
+    png = os.path.join(out, "bag.png")
+    plot = subprocess.run([sys.executable, os.path.join(source, "tools/plot_bag.py"), bag_path,
+                           "--out", png], capture_output=True, text=True)
+    check(plot.returncode == 0 and os.path.getsize(png) > 10000,
+          f"tools/plot_bag.py draws the bag ({plot.stderr.strip()[-200:]})")
     info = subprocess.run([legipulate, "bag-info", bag_path], capture_output=True, text=True)
     line = [l for l in info.stdout.splitlines() if l.split()[:1] == ["/joint_states"]]
     check(info.returncode == 0 and line and line[0].split()[1] == str(record["bus_cycles"]),
