@@ -40,7 +40,7 @@ void VisitOutcome(const TrialRecord& r, RecordVisitor& v) {
            "see [outcomes.md](outcomes.md)", 5},
           scenario::OutcomeName(r.outcome));
   v.Field({"success", "boolean",
-           "`outcome == expected_outcome`", 6},
+           "`outcome == expected_outcome`, or the scenario's `expect.also` when it has one", 6},
           r.success);
   v.Field({"note", "string",
            "why the outcome is what it is, for a person; `\"\"` when there is nothing to add. "

@@ -298,9 +298,9 @@ void TrialRun::EnsureLog() {
 void TrialRun::Finish() {
   r_.outcome = ScoreNow(true, &r_.object_final_m);
   r_.paper_path_clear = in_path_at_end_ < 0;
-  r_.success = r_.outcome == r_.expected_outcome;
+  r_.success = s_.expect.Met(r_.outcome);
   if (!r_.first_attempt_outcome) r_.first_attempt_outcome = r_.outcome;
-  r_.first_attempt_success = *r_.first_attempt_outcome == r_.expected_outcome;
+  r_.first_attempt_success = s_.expect.Met(*r_.first_attempt_outcome);
   r_.max_tilt_deg = loop_.max_tilt_deg();
   r_.robot_fell = Fell();
   r_.torso_drift_m = drift_;

@@ -104,8 +104,17 @@ void VisitExpect(Expect& e, FieldVisitor& v) {
   std::string allowed = "an outcome of [outcomes.md](outcomes.md):";
   for (const auto& o : Outcomes()) allowed += std::string(allowed.back() == ':' ? " `" : ", `") + o + "`";
   v.Word("outcome", &outcome, Outcomes(), true, allowed.c_str(),
-         {"word", "a trial succeeds when its outcome equals this"});
+         {"word", "a trial succeeds when its outcome equals this (or `also`)"});
   e.outcome = OutcomeFromName(outcome);
+  std::vector<std::string> also_allowed{"none"};
+  for (const auto& o : Outcomes()) also_allowed.push_back(o);
+  std::string also = e.has_also ? OutcomeName(e.also) : "none";
+  v.Word("also", &also, also_allowed, false, "`none` or an outcome, as `outcome`",
+         {"word", "a second outcome that also counts as a success (a generated benchmark's "
+                  "`overload_abort`: the leg gave up and is back at stance, no servo off, no "
+                  "fall; [benchmark.md](benchmark.md))"});
+  e.has_also = also != "none";
+  if (e.has_also) e.also = OutcomeFromName(also);
   v.Number("min_success_rate", &e.min_success_rate, NumberRule().AtLeast(0).AtMost(1),
            {"fraction", "`batch` exits 1 when the scenario's success rate is below this"});
 }

@@ -101,6 +101,12 @@ const char* LegChoiceName(LegChoice c);  // "auto", "AL", "AR", "both"
 struct Expect {
   Outcome outcome = Outcome::kCleared;
   double min_success_rate = 0.9;
+  // a second outcome that also counts as a success (`expect.also`; a generated benchmark's
+  // overload_abort: the leg gave up safely); none unless has_also
+  bool has_also = false;
+  Outcome also = Outcome::kOverloadAbort;
+  // outcome is `outcome` or, with has_also, `also`
+  bool Met(Outcome o) const { return o == outcome || (has_also && o == also); }
   // false for a sweep's variant (legipulate sweep without --expect): its outcomes are reported,
   // not judged against the base file's expectation; never read from a scenario file
   bool judged = true;
