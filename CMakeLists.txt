@@ -29,6 +29,7 @@ find_package(urdfdom REQUIRED)
 find_package(OpenSSL REQUIRED)  # libcrypto's SHA-256, for the records' provenance
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+find_package(pagmo REQUIRED)  # `optimize`: CMA-ES and xNES (Debian's libpagmo-dev)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -65,7 +66,7 @@ set(LEGI_DEFAULT_ROOT "${PROJECT_SOURCE_DIR}")
 # modules in the order of docs/architecture.md, each using only the ones before it, but for
 # media (experiment links it; CMake does not mind the order)
 foreach(module common scenario trajectory kinematics perception sim sensor rosbag legipulation
-               control mission experiment batch media cli)
+               control mission experiment batch optimize media cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})
   endif()
@@ -93,6 +94,7 @@ install(DIRECTORY models scenarios docs DESTINATION ${CMAKE_INSTALL_DATADIR}/leg
 # sweeps of a build) take a checkout and its build folder and stay in the checkout
 install(PROGRAMS tools/make_figures.sh tools/plot_results.py tools/walk_report.py
                  tools/faults_report.py tools/ci_gate_power.py tools/plot_bag.py
+                 tools/plot_optimize.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate/tools)
 install(FILES tools/legi_python.py DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate/tools)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate)

@@ -35,7 +35,7 @@ function(legi_add_test name)
   endif()
 endfunction()
 
-foreach(dir common scenario kinematics sim control mission experiment batch cli slurm trajectory perception sensor rosbag legipulation
+foreach(dir common scenario kinematics sim control mission experiment batch optimize cli slurm trajectory perception sensor rosbag legipulation
                media tools fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

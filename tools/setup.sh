@@ -24,6 +24,7 @@ packages=(
   # come with it); python3-rosbag reads them back in the tests and tools/plot_bag.py
   librosbag-dev libroscpp-dev libsensor-msgs-dev libvisualization-msgs-dev libtf2-ros-dev
   libtf2-msgs-dev python3-rosbag
+  libpagmo-dev      # `optimize`: pagmo2's CMA-ES and xNES (pulls Boost and TBB)
 )
 if [[ $install == 1 ]]; then
   missing=()

@@ -1,5 +1,5 @@
 add_executable(legipulate main.cc options.cc)
-target_link_libraries(legipulate PRIVATE legi_batch legi_experiment CLI11::CLI11)
+target_link_libraries(legipulate PRIVATE legi_batch legi_optimize legi_experiment CLI11::CLI11)
 # only the shared libraries the program calls are loaded at its start (Debian's linker does so by
 # default; others may not): the libraries' own dependencies, PCL's for the reference pipeline
 # among them, stay out of `perceive --cloud`'s start (tests/cli/perceive_cloud_test.cc)

@@ -20,6 +20,8 @@
 #include "legi/common/provenance.h"
 #include "legi/experiment/perceive.h"
 #include "legi/experiment/trial.h"
+#include "legi/optimize/generate.h"
+#include "legi/optimize/optimize.h"
 #include "legi/perception/perceive.h"
 #include "legi/rosbag/bag.h"
 #include "legi/scenario/fields.h"
@@ -180,8 +182,14 @@ legi::scenario::Scenario FromRecord(const std::string& record, legi::experiment:
 
 int Run(const std::string& file, const std::string& from, int trial, bool seed_given,
         long long seed, std::string out, const std::string& video, const std::string& log,
-        const std::string& bag) {
+        const std::string& bag, const std::string& behaviours) {
   legi::experiment::TrialOptions o;
+  if (!behaviours.empty()) {
+    if (!std::filesystem::is_regular_file(behaviours)) {
+      throw legi::InputError(behaviours, "--behaviours", "no such file");
+    }
+    o.behaviours = Absolute(behaviours);
+  }
   legi::scenario::Scenario s;
   if (!from.empty()) {
     s = FromRecord(from, &o);
@@ -258,7 +266,7 @@ int RunCommand(Commands& c) {
   if (*c.run) {
     const RunArgs& a = c.run_args;
     return Run(a.file, a.from, a.trial, a.seed_opt->count() > 0, a.seed, a.out, a.video, a.log,
-               a.bag);
+               a.bag, a.behaviours);
   }
   if (*c.batch) {
     if (!c.shard.empty()) {
@@ -290,6 +298,15 @@ int RunCommand(Commands& c) {
     std::fputs(legi::rosbag::SummaryText(legi::rosbag::Summarise(c.bag_info_args.file)).c_str(),
                stdout);
     return kExitOk;
+  }
+  if (*c.generate) {
+    const auto files = legi::optimize::WriteBenchmark(c.generate_args);
+    std::printf("wrote %zu scenarios under %s\n", files.size(), c.generate_args.out.c_str());
+    return kExitOk;
+  }
+  if (*c.optimize) {
+    c.optimize_args.executable = SelfPath();
+    return legi::optimize::RunOptimize(c.optimize_args);
   }
   if (*c.perceive) {
     const PerceiveArgs& p = c.perceive_args;

@@ -78,6 +78,8 @@ CLI::App* AddRun(CLI::App* app, RunArgs* a) {
                   "Output folder for result.json (default: results/run/SCENARIO/K)");
   run->add_option("--video", a->video, "Write an H.264 MP4 of the run");
   run->add_option("--log", a->log, "Write DIR/timeseries.csv (one row per control cycle)");
+  run->add_option("--behaviours", a->behaviours,
+                  "The behaviours file (default: models/behaviours.yaml; `optimize` writes one)");
   run->add_option("--bag", a->bag,
                   "Write a ROS 1 bag of the run as it runs (joint states, TF, depth, markers, "
                   "events; README: Bags)");
@@ -123,6 +125,48 @@ CLI::App* AddPerceive(CLI::App* app, PerceiveArgs* a) {
                        "when perception runs on every frame)")
       ->check(AtLeast(1))->capture_default_str();
   return perceive;
+}
+
+CLI::App* AddGenerate(CLI::App* app, optimize::GenerateOptions* g) {
+  CLI::App* gen = app->add_subcommand(
+      "generate", "Write a benchmark of generated obstacles as scenario files (docs/benchmark.md)");
+  gen->add_option("--count", g->count, "Scenarios to write")->required()->check(AtLeast(1));
+  gen->add_option("--seed", g->seed, "The benchmark's seed: the same seed writes the same files")
+      ->check(AtLeast(0))->capture_default_str();
+  gen->add_option("--out", g->out, "Output folder")->required();
+  gen->add_option("--split", g->split, "train=F: the first F of the files in DIR/train, the rest "
+                                       "in DIR/test");
+  return gen;
+}
+
+CLI::App* AddOptimize(CLI::App* app, optimize::OptimizeOptions* o) {
+  CLI::App* opt = app->add_subcommand(
+      "optimize", "Search a behaviour's figures with CMA-ES on training scenarios "
+                  "(docs/benchmark.md); writes DIR/best.yaml and DIR/history.json");
+  opt->add_option("behaviour", o->behaviour, "A behaviour of models/behaviours.yaml")->required();
+  opt->add_option("--scenarios", o->scenarios, "The training scenarios: a folder or a file")
+      ->required();
+  opt->add_option("--vary", o->vary,
+                  "KEY=LO:HI: a dotted key of the behaviour (points.final.offset[0], "
+                  "tip_speed_m_s, key_point) and its range; repeatable")
+      ->required()->allow_extra_args(false);
+  opt->add_option("--generations", o->generations, "Generations after generation 0 (the behaviour "
+                                                   "as it is)")->check(AtLeast(1))->capture_default_str();
+  opt->add_option("--population", o->population, "Candidates per generation (cmaes: 5 or more)")
+      ->check(AtLeast(1))->capture_default_str();
+  opt->add_option("--trials", o->trials, "Trials of each training scenario per candidate (the "
+                                         "same seeds every generation)")
+      ->check(AtLeast(1))->capture_default_str();
+  opt->add_option("--jobs", o->jobs, "Parallel worker processes")->check(AtLeast(1))->capture_default_str();
+  opt->add_option("--out", o->out, "Output folder")->capture_default_str();
+  opt->add_flag("--resume", o->resume, "Go on with the optimisation the output folder holds");
+  opt->add_option("--seed", o->seed, "The search's seed")->check(AtLeast(0))->capture_default_str();
+  opt->add_option("--algorithm", o->algorithm, "cmaes or xnes (pagmo2)")->capture_default_str();
+  opt->add_option("--sigma", o->sigma0, "The first step, a fraction of each range")
+      ->capture_default_str();
+  opt->add_option("--trial-timeout", o->trial_timeout_s, "Seconds before a trial is killed")
+      ->check(Positive())->capture_default_str();
+  return opt;
 }
 
 }  // namespace
@@ -198,6 +242,8 @@ void AddCommands(CLI::App* app, Commands* c) {
   c->merge = AddMerge(app, &c->merge_args);
   c->perceive = AddPerceive(app, &c->perceive_args);
   c->bag_info = AddBagInfo(app, &c->bag_info_args);
+  c->generate = AddGenerate(app, &c->generate_args);
+  c->optimize = AddOptimize(app, &c->optimize_args);
 }
 
 }  // namespace legi::cli

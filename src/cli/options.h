@@ -9,12 +9,14 @@
 #include "legi/batch/batch.h"
 #include "legi/batch/slurm.h"
 #include "legi/batch/sweep.h"
+#include "legi/optimize/generate.h"
+#include "legi/optimize/optimize.h"
 
 namespace legi::cli {
 
 // `run`'s arguments
 struct RunArgs {
-  std::string file, from, out, video, log, bag;
+  std::string file, from, out, video, log, bag, behaviours;
   int trial = 0;
   long long seed = 0;
   CLI::Option* seed_opt = nullptr;  // given: the seed overrides the scenario's
@@ -47,7 +49,8 @@ struct PerceiveArgs {
 // Commands does not move once its options are added).
 struct Commands {
   CLI::App *run = nullptr, *batch = nullptr, *sweep = nullptr, *slurm = nullptr,
-           *status = nullptr, *merge = nullptr, *perceive = nullptr, *bag_info = nullptr;
+           *status = nullptr, *merge = nullptr, *perceive = nullptr, *bag_info = nullptr,
+           *generate = nullptr, *optimize = nullptr;
   RunArgs run_args;
   batch::BatchOptions bo;
   std::string shard;
@@ -58,6 +61,8 @@ struct Commands {
   MergeArgs merge_args;
   PerceiveArgs perceive_args;
   BagInfoArgs bag_info_args;
+  optimize::GenerateOptions generate_args;
+  optimize::OptimizeOptions optimize_args;
 };
 
 // the subcommands, in the order of the help
