@@ -29,7 +29,9 @@ find_package(urdfdom REQUIRED)
 find_package(OpenSSL REQUIRED)  # libcrypto's SHA-256, for the records' provenance
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
-find_package(pagmo REQUIRED)  # `optimize`: CMA-ES and xNES (Debian's libpagmo-dev)
+# `optimize`: CMA-ES and xNES (Debian's libpagmo-dev); without it `optimize` is bad input saying
+# what to install, and its tests are skipped
+find_package(pagmo QUIET)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 

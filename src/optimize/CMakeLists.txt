@@ -1,5 +1,12 @@
 # the generated benchmark and the optimiser over it (pagmo2's CMA-ES and xNES, Debian's
-# libpagmo-dev)
-add_library(legi_optimize STATIC generate.cc candidates.cc plan.cc history.cc optimize.cc)
-target_link_libraries(legi_optimize PUBLIC legi_batch nlohmann_json::nlohmann_json
-                      PRIVATE Pagmo::pagmo Eigen3::Eigen yaml-cpp)
+# libpagmo-dev; without it a stub whose `optimize` says what to install)
+if(pagmo_FOUND)
+  add_library(legi_optimize STATIC generate.cc candidates.cc plan.cc history.cc optimize.cc)
+  target_link_libraries(legi_optimize PRIVATE Pagmo::pagmo Eigen3::Eigen)
+  set(LEGI_OPTIMIZE ON CACHE INTERNAL "pagmo found: optimize is built")
+else()
+  message(STATUS "pagmo not found (apt-get install libpagmo-dev): `optimize` is not built")
+  add_library(legi_optimize STATIC generate.cc optimize_stub.cc)
+  set(LEGI_OPTIMIZE OFF CACHE INTERNAL "pagmo found: optimize is built")
+endif()
+target_link_libraries(legi_optimize PUBLIC legi_batch nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
