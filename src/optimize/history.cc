@@ -34,7 +34,7 @@ void History::Add(int generation, int index, const std::vector<double>& x, const
   }
 }
 
-void History::EndGeneration(int generation, double wall_s) {
+void History::EndGeneration(int generation, double wall_s, int trials_run) {
   json& g = doc_["generations"][generation];
   double best = -1e300, mean = 0;
   for (const json& c : g["candidates"]) {
@@ -45,6 +45,7 @@ void History::EndGeneration(int generation, double wall_s) {
   g["mean_fitness"] = mean / static_cast<double>(g["candidates"].size());
   g["best_so_far"] = best_fitness_;
   timing_["generations"].push_back({{"generation", generation}, {"wall_s", wall_s},
+                                    {"trials_run", trials_run},
                                     {"trials", g["candidates"].size() * plan_.training.size() *
                                                    static_cast<size_t>(plan_.o.trials)}});
 }

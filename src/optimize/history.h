@@ -39,9 +39,9 @@ class History {
  public:
   explicit History(const Plan& plan);
   void Add(int generation, int index, const std::vector<double>& x, const nlohmann::json& score);
-  // the generation's wall time goes to DIR/timing.json (history.json stays the same with any
-  // --jobs)
-  void EndGeneration(int generation, double wall_s);
+  // the generation's wall time and the trials it ran (none when all were read back, resumed) go
+  // to DIR/timing.json (history.json stays the same with any --jobs)
+  void EndGeneration(int generation, double wall_s, int trials_run);
   double BestFitness() const { return best_fitness_; }
   const nlohmann::json& Best() const { return best_; }
   void Write() const;  // DIR/history.json
@@ -54,8 +54,13 @@ class History {
   double best_fitness_ = -1e300;
 };
 
+// A generation's batch stopped by SIGTERM, SIGINT or SIGHUP: RunOptimize exits with its code.
+struct Stopped {
+  int code;
+};
+
 // Generation g's candidates run as one batch in DIR/gen_NNN/batch (resumed when it is there);
-// their fitness, in the order of xs, added to the history.
+// their fitness, in the order of xs, added to the history. Throws Stopped.
 std::vector<double> EvaluateGeneration(const Plan& plan, int generation,
                                        const std::vector<std::vector<double>>& xs,
                                        History* history);

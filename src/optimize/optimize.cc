@@ -66,7 +66,9 @@ pagmo::algorithm Algorithm(const OptimizeOptions& o) {
 
 }  // namespace
 
-int RunOptimize(const OptimizeOptions& o) {
+namespace {
+
+int Optimize(const OptimizeOptions& o) {
   Plan plan = MakePlan(o);  // everything checked; throws InputError before anything is written
   PrepareFolder(plan);
   // generation 0: the behaviour as it is, CMA-ES's starting mean
@@ -97,6 +99,17 @@ int RunOptimize(const OptimizeOptions& o) {
   }
   WriteBest(plan, history);
   return 0;
+}
+
+}  // namespace
+
+int RunOptimize(const OptimizeOptions& o) {
+  try {
+    return Optimize(o);
+  } catch (const Stopped& s) {
+    std::fprintf(stderr, "optimize: stopped (%d); --resume goes on from here\n", s.code);
+    return s.code;
+  }
 }
 
 }  // namespace legi::optimize

@@ -158,7 +158,9 @@ std::vector<double> EvaluateGeneration(const Plan& plan, int g,
   b.resume = true;
   b.executable = plan.o.executable;
   b.trial_timeout_s = plan.o.trial_timeout_s;
-  batch::RunBatch(b);
+  const int code = batch::RunBatch(b);
+  // a batch stopped by a signal (128 + it): its trials are given back, to run on --resume
+  if (code >= 128) throw Stopped{code};
   // each candidate's records, its fitness
   const json results = json::parse(ReadText(b.out + "/results.json"));
   std::vector<std::vector<json>> records(xs.size());
@@ -175,7 +177,7 @@ std::vector<double> EvaluateGeneration(const Plan& plan, int g,
     f.push_back(Fitness(records[c], &score));
     history->Add(g, static_cast<int>(c), xs[c], score);
   }
-  history->EndGeneration(g, wall);
+  history->EndGeneration(g, wall, results.value("trials_run", 0));
   history->Write();
   return f;
 }

@@ -75,7 +75,8 @@ inline constexpr double kPeakScale = 3200;  // the paper's overload threshold (e
 inline constexpr double kRuledOut = -1;
 double Fitness(const std::vector<nlohmann::json>& records, nlohmann::json* score);
 
-// Runs (or with resume goes on with) the optimisation. Returns 0. Throws legi::InputError for bad
+// Runs (or with resume goes on with) the optimisation. Returns 0, or 128 + the signal when a
+// SIGTERM, SIGINT or SIGHUP stopped it (its trials given back, to run on --resume). Throws legi::InputError for bad
 // input, before anything is written.
 int RunOptimize(const OptimizeOptions& options);
 
