@@ -96,7 +96,7 @@ install(DIRECTORY models scenarios docs DESTINATION ${CMAKE_INSTALL_DATADIR}/leg
 # sweeps of a build) take a checkout and its build folder and stay in the checkout
 install(PROGRAMS tools/make_figures.sh tools/plot_results.py tools/walk_report.py
                  tools/faults_report.py tools/ci_gate_power.py tools/plot_bag.py
-                 tools/plot_optimize.py
+                 tools/plot_optimize.py tools/compare_batches.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate/tools)
 install(FILES tools/legi_python.py DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate/tools)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/legipulate)

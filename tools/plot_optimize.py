@@ -5,7 +5,7 @@
 
 reads DIR/history.json and writes DIR/learning_curve.png (or FILE.png): every
 candidate's fitness against its generation (ruled-out candidates, fitness -1,
-as crosses at the bottom), the generation's best and mean, the best so far,
+as crosses at the bottom), the generation's best and mean (of those not ruled out), the best so far,
 and generation 0 (the behaviour as it is) as a dashed line.
 """
 import argparse
@@ -48,8 +48,12 @@ def main():
                    label="ruled out (shutdown, fall or error)")
     gx = [g["generation"] for g in gens]
     ax.plot(gx, [g["best_fitness"] for g in gens], "o-", color="tab:blue", label="generation's best")
-    ax.plot(gx, [g["mean_fitness"] for g in gens], "-", color="tab:cyan", alpha=0.7,
-            label="generation's mean")
+    def safe_mean(g):
+        fs = [c["fitness"] for c in g["candidates"] if not c["ruled_out"]]
+        return sum(fs) / len(fs) if fs else float("nan")
+
+    ax.plot(gx, [safe_mean(g) for g in gens], "-", color="tab:cyan", alpha=0.7,
+            label="generation's mean (not ruled out)")
     ax.plot(gx, [g["best_so_far"] for g in gens], "-", color="black", lw=2, label="best so far")
     ax.axhline(gens[0]["best_fitness"], ls="--", color="tab:orange",
                label=f"{h['behaviour']} as it is")
