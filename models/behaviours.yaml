@@ -28,6 +28,27 @@ behaviours:
       - {name: to_safe,   order: 2, to: safe,   through: [{point: lift, t: 0.5}], paper_formula: true}
       - {name: to_object, order: 2, to: beside, through: [{point: above, t: 0.6}]}
       - {name: sweep,     order: 3, to: final,  through: []}
+  push_aside_cmaes:
+    # push_aside with three figures found by CMA-ES on 12 generated scenarios (results/optimize.md):
+    #   legipulate generate --count 20 --seed 2026 --split train=0.6 --out bench
+    #   legipulate optimize push_aside --scenarios bench/train --vary 'points.final.offset[1]=-0.55:-0.25' \
+    #     --vary 'points.beside.offset[1]=0.0:0.08' --vary tip_speed_m_s=0.08:0.20 --generations 5 \
+    #     --population 6 --trials 1 --seed 1 --jobs 2 --out results/opt
+    # (generation 5, candidate 4: each figure at an end of its range)
+    description: "push_aside as found by legipulate optimize: the leg starts 8 cm beside the face, sweeps 55 cm at 0.2 m/s"
+    legs: one
+    key_point: 4
+    tip_speed_m_s: 0.2    # searched over 0.08-0.20
+    points:
+      lift:   {from: start, offset: [0.02, 0.0, 0.10]}
+      safe:   {from: body,  offset: [0.30, 0.26, -0.085]}
+      above:  {from: key,   offset: [0.0, 0.05, 0.08]}
+      beside: {from: key,   offset: [0.0, 0.08, 0.0]}      # searched over 0.0-0.08 (push_aside: 0.04)
+      final:  {from: key,   offset: [0.0, -0.55, 0.0]}     # searched over -0.55 to -0.25 (push_aside: -0.42)
+    segments:
+      - {name: to_safe,   order: 2, to: safe,   through: [{point: lift, t: 0.5}], paper_formula: true}
+      - {name: to_object, order: 2, to: beside, through: [{point: above, t: 0.6}]}
+      - {name: sweep,     order: 3, to: final,  through: []}
   nudge_ahead:
     # the walk's (walk.at_feet_behaviour): a step aside with a box this near would take the
     # front feet along its face (mission/walk_path.h)
