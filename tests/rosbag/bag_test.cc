@@ -17,6 +17,7 @@
 #include <fstream>
 #include <map>
 
+#include "bag_counts.h"
 #include "legi/common/error.h"
 #include "legi/common/robot_layout.h"
 #include "legi/rosbag/bag.h"
@@ -31,13 +32,7 @@ std::string TempBag(const std::string& name) {
   return dir + "/" + name;
 }
 
-std::map<std::string, int> Counts(const std::string& path) {
-  ::rosbag::Bag bag(path, ::rosbag::bagmode::Read);
-  ::rosbag::View view(bag);
-  std::map<std::string, int> n;
-  for (const ::rosbag::MessageInstance& m : view) ++n[m.getTopic()];
-  return n;
-}
+using test::BagCounts;
 
 TEST(BagWriter, WritesStampedMessagesThatRosbagReadsBack) {
   const std::string path = TempBag("writer.bag");
@@ -49,7 +44,7 @@ TEST(BagWriter, WritesStampedMessagesThatRosbagReadsBack) {
       w.Joints("/joint_states", t, {{"a", "b"}, {0.1 * i, 0.2}, {}, {double(i), -1}});
       if (i == 150) {
         // between flushes the file is a whole bag with what was flushed (1 s and more)
-        const auto n = Counts(path);
+        const auto n = BagCounts(path);
         EXPECT_GE(n.at("/joint_states"), 100);
         EXPECT_LT(n.at("/joint_states"), 150);
       }
@@ -78,7 +73,7 @@ TEST(BagWriter, WritesStampedMessagesThatRosbagReadsBack) {
     }
   }
   EXPECT_EQ(joints, 251);
-  EXPECT_EQ(Counts(path).at("/legipulate/events"), 1);
+  EXPECT_EQ(BagCounts(path).at("/legipulate/events"), 1);
 }
 
 TEST(BagWriter, DepthIsSixteenBitMillimetresBesideItsCloud) {

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "bag_counts.h"
 #include "cli_util.h"
 #include "legi/experiment/trial.h"
 #include "legi/perception/cloud.h"
@@ -42,13 +43,7 @@ TrialOptions Short() {
   return o;
 }
 
-std::map<std::string, int> Counts(const std::string& path) {
-  ::rosbag::Bag bag(path, ::rosbag::bagmode::Read);
-  ::rosbag::View view(bag);
-  std::map<std::string, int> n;
-  for (const ::rosbag::MessageInstance& m : view) ++n[m.getTopic()];
-  return n;
-}
+using test::BagCounts;
 
 std::string Bytes(const std::string& path) { return test::ReadText(path); }
 
@@ -77,7 +72,7 @@ TrialRecord* TrialBag::record_ = nullptr;
 TEST_F(TrialBag, HasAMessageForEachBusCycleAndEachFrameLookedAt) {
   const TrialRecord& r = *record_;
   ASSERT_GE(r.attempts, 1);
-  const auto n = Counts(*dir_ + "/trial.bag");
+  const auto n = BagCounts(*dir_ + "/trial.bag");
   EXPECT_GT(r.bus_cycles, 100);
   for (const char* topic : {"/joint_states", "/legipulate/plant_joint_states",
                             "/legipulate/plant_current", "/tf"}) {
