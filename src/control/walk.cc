@@ -160,7 +160,7 @@ void WalkController::Odometry(const PerLeg<Eigen::Vector3d>& measured,
     sum += (measured[leg] - last_measured_[leg]).head<2>().dot(direction_);
     ++n;
   }
-  if (n > 0) odometry_m_ -= sum / n;
+  if (n > 0) odometry_m_ -= params_.odometry_scale * sum / n;
 }
 
 void WalkController::Replan(double t) {

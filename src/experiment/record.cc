@@ -78,6 +78,7 @@ json WalkJson(const TrialRecord::Walk& w) {
   return {{"gait", w.gait},
           {"commanded_m", w.commanded_m},
           {"distance_m", w.distance_m},
+          {"odometry_m", w.odometry_m},
           {"lateral_drift_m", w.lateral_drift_m},
           {"heading_drift_deg", w.heading_drift_deg},
           {"max_tilt_deg", w.max_tilt_deg},

@@ -242,7 +242,9 @@ void VisitAfter(const TrialRecord& r, RecordVisitor& v) {
   v.Field({"walk", "object or null",
            "the walk at the end (`walk:` in the scenario; null without one): `gait`, "
            "`commanded_m` (the scenario's distance), `distance_m` (the torso's displacement "
-           "along the heading it started the walk with, metre), `lateral_drift_m` (across it, "
+           "along the heading it started the walk with, metre), `odometry_m` (the robot's own "
+           "leg odometry along the line it planned on, with the controller's calibrated scale: "
+           "what the robot believes it walked, metre), `lateral_drift_m` (across it, "
            "left positive), `heading_drift_deg` (left positive), `max_tilt_deg` (while walking), "
            "`obstacle_contact` (any contact between the robot and an object while walking) and "
            "`contact_object` (the first one, `\"\"` when none), `contact_robot_body` (the "

@@ -55,6 +55,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
                    ? TrialBehaviour(s, o, s.walk.at_feet_behaviour, "walk.at_feet_behaviour")
                    : scenario::BehaviourSpec()),
       servo_(scenario::LoadServoConfig(o.files.servos, s.model)),
+      controller_(scenario::LoadControllerConfig(o.files.controller, s.model)),
       world_(TrialWorld(s, seeds_, o.files)),
       sim_(world_, servo_),
       kin_(kinematics::RobotKinematics::FromUrdf(UrdfOf(o.files))),

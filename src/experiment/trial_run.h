@@ -41,7 +41,7 @@ class TrialRun {
   bool Attempt(int attempt, bool for_walk = false,
                const scenario::BehaviourSpec* behaviour = nullptr);
   mission::WalkPath PlanTheWalk(const scenario::WalkSpec& rest);  // a look, the path from it
-  void WalkAround(WalkWatch* watch);
+  void WalkAround(WalkWatch* watch, double* odometry_m);  // odometry_m: along the line
   bool WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* watch, double* progress);
   void RecordFirstAttempt(const control::ManipulationController& ctl,
                           const scenario::BehaviourSpec& b, const std::vector<int>& legs);
@@ -68,6 +68,7 @@ class TrialRun {
   scenario::BehaviourSpec behaviour_;
   scenario::BehaviourSpec at_feet_;  // walk.around: walk.at_feet_behaviour
   scenario::ServoConfig servo_;
+  scenario::ControllerConfig controller_;  // the controller's own calibration
   sim::WorldSpec world_;
   sim::Simulation sim_;
   kinematics::RobotKinematics kin_;

@@ -31,9 +31,11 @@ std::string UrdfOf(const sim::ModelFiles& f) {
   return (std::filesystem::path(f.mjcf).parent_path() / "weaver.urdf").string();
 }
 
-control::WalkParams WalkParamsOf(const scenario::Scenario& s) {
+control::WalkParams WalkParamsOf(const scenario::Scenario& s,
+                                 const scenario::ControllerConfig& controller) {
   control::WalkParams p;
   static_cast<scenario::WalkSpec&>(p) = s.walk;
+  p.odometry_scale = controller.odometry_scale;
   // the walking legs are watched as the supporting legs of a manipulation are
   return p;
 }
@@ -41,7 +43,7 @@ control::WalkParams WalkParamsOf(const scenario::Scenario& s) {
 // a stride or a step the legs cannot make is bad input, found before the trial runs
 void CheckWalk(const scenario::Scenario& s, const control::StanceController& stance) {
   try {
-    control::WalkController check(stance, WalkParamsOf(s));
+    control::WalkController check(stance, WalkParamsOf(s, scenario::ControllerConfig()));
   } catch (const std::invalid_argument& e) {
     throw InputError(s.file, "walk", e.what());
   }
@@ -94,6 +96,7 @@ std::map<std::string, std::string> TrialModelFiles(const TrialOptions& o) {
           {"urdf", UrdfOf(o.files)},
           {"servos", o.files.servos},
           {"surfaces", o.files.surfaces},
+          {"controller", o.files.controller},
           {"behaviours", BehavioursFile(o)}};
 }
 
@@ -144,6 +147,7 @@ void ValidateTrial(const scenario::Scenario& s, const TrialOptions& o) {
   if (s.walk.enabled && s.walk.around) {
     TrialBehaviour(s, o, s.walk.at_feet_behaviour, "walk.at_feet_behaviour");
   }
+  scenario::LoadControllerConfig(o.files.controller, s.model);
   sim::WorldSpec world = TrialWorld(s, SeedsOf(s, o), o.files);
   sim::Simulation sim(world, scenario::LoadServoConfig(o.files.servos, s.model));
   sim::CheckPlacement(s, sim);

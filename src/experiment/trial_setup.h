@@ -22,7 +22,8 @@ TrialSeeds SeedsOf(const scenario::Scenario& s, const TrialOptions& o);
 sim::WorldSpec TrialWorld(const scenario::Scenario& s, const TrialSeeds& seeds,
                           const sim::ModelFiles& f);
 std::string UrdfOf(const sim::ModelFiles& f);  // the robot's URDF, beside its MJCF
-control::WalkParams WalkParamsOf(const scenario::Scenario& s);
+control::WalkParams WalkParamsOf(const scenario::Scenario& s,
+                                 const scenario::ControllerConfig& controller);
 // a stride or a step the legs cannot make is bad input (legi::InputError naming `walk`)
 void CheckWalk(const scenario::Scenario& s, const control::StanceController& stance);
 // checks the objects' placement, builds the plant, resets the simulation to its stance

@@ -35,12 +35,13 @@ void TrialRun::Walk() {
   const double t0 = sim_.time();
   double progress = 0;
   if (s_.walk.around) {
-    WalkAround(&watch);
+    WalkAround(&watch, &progress);
   } else {
     WalkParts(mission::StraightWalk(s_.walk).legs, &watch, &progress);
   }
   loop_.Unobserve(&watch);
   if (!w.walked) return;  // refused before its first step: nothing walked
+  w.odometry_m = progress;
   w.duration_s = sim_.time() - t0;
   loop_.Stand(o_.walk_settle_s);
   MeasureWalk(sim_, from, start_, s_.walk, &r_.walk);
@@ -49,9 +50,9 @@ void TrialRun::Walk() {
 // walk.around: look, plan from what the look shows (mission/walk_path.h), walk (a straight part
 // only as far as the look saw), and again until the robot's odometry puts it at the goal; a box
 // it cannot pass is pushed again while the mission allows, else the walk ends there, refused
-void TrialRun::WalkAround(WalkWatch* watch) {
+void TrialRun::WalkAround(WalkWatch* watch, double* odometry_m) {
   TrialRecord::Walk& w = r_.walk;
-  double progress = 0;  // metre along the line, the walk's own odometry
+  double& progress = *odometry_m;  // metre along the line, the walk's own odometry
   int pushes = 0;       // the walk's own manipulations (walk.pushes)
   for (int look = 0; look < kMostLooks && s_.walk.distance_m - progress > kArrivedM; ++look) {
     scenario::WalkSpec rest = s_.walk;
@@ -95,7 +96,7 @@ bool TrialRun::WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* 
   w.walked = true;
   watch->walking = true;
   for (const mission::WalkLeg& part : parts) {
-    control::WalkParams p = WalkParamsOf(s_);
+    control::WalkParams p = WalkParamsOf(s_, controller_);
     p.distance_m = part.distance_m;
     p.direction = part.direction;
     // a part mostly across takes half the stride: at the full stride the stance circle's

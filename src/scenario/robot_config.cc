@@ -118,4 +118,29 @@ ServoConfig LoadServoConfig(const std::string& path, const ModelOverrides& o) {
   });
 }
 
+namespace {
+ControllerConfig ParseControllerConfig(YAML::Node root, const std::string& path) {
+  MapReader top(root, path, "");
+  if (!top.Has("controller")) top.Fail("controller", "missing (required)");
+  MapReader r(top.Node("controller"), path, "controller");
+  ControllerConfig c;
+  c.odometry_scale = Positive(r, r.Key("odometry_scale"),
+                              r.Get<double>("odometry_scale", "a number", c.odometry_scale));
+  // a scale far from 1 is no slip a walking robot's feet have, but a mistyped figure
+  if (c.odometry_scale < 0.5 || c.odometry_scale > 1.5) {
+    r.Fail(r.Key("odometry_scale"), "must be within [0.5, 1.5]");
+  }
+  r.Finish();
+  top.Finish();
+  return c;
+}
+}  // namespace
+
+ControllerConfig LoadControllerConfig(const std::string& path, const ModelOverrides& o) {
+  return ReadModelWith(o, [&] {
+    return ParseControllerConfig(ApplyModelOverrides(LoadYamlFile(path), o, "controller", path),
+                                 path);
+  });
+}
+
 }  // namespace legi::scenario

@@ -179,7 +179,7 @@ void ReadModelOverrides(MapReader& r, const std::string& path, ModelOverrides* o
       r.Fail("model." + key, "expected a value or a list of values");
     }
     if (std::string(ModelFileOf(key)).empty()) {
-      r.Fail("model." + key, "names no model file (keys start with servo., surfaces., contacts. or behaviours.)");
+      r.Fail("model." + key, "names no model file (keys start with servo., controller., surfaces., contacts. or behaviours.)");
     }
     if (key.find('.') == std::string::npos) r.Fail("model." + key, "names a whole file, not a figure");
     for (const auto& kv : out->values) {
@@ -345,6 +345,7 @@ std::map<std::string, Surface> LoadSurfaces(const std::string& path, const Model
 const char* ModelFileOf(const std::string& key) {
   const std::string first = key.substr(0, key.find('.'));
   if (first == "servo") return "models/weaver/servos.yaml";
+  if (first == "controller") return "models/weaver/controller.yaml";
   if (first == "surfaces" || first == "contacts") return "models/surfaces.yaml";
   if (first == "behaviours") return "models/behaviours.yaml";
   return "";

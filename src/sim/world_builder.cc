@@ -64,7 +64,7 @@ const char* SurfaceRgba(const std::string& surface) {
 
 ModelFiles ModelFiles::Default() {
   return {ProjectPath("models/weaver/weaver.xml"), ProjectPath("models/weaver/servos.yaml"),
-          ProjectPath("models/surfaces.yaml")};
+          ProjectPath("models/surfaces.yaml"), ProjectPath("models/weaver/controller.yaml")};
 }
 
 namespace {

@@ -377,6 +377,37 @@ TEST(Faults, ShippedFaultScenariosSayWhatGoesWrong) {
   EXPECT_NEAR(p.faults.slippery_patch.size_m, 0.2, 1e-12);
 }
 
+// a scenario's `model:` line and the key its error must name
+struct BadModel {
+  std::string block, names;
+};
+
+// the controller's own calibration: the shipped file is read, a scenario's `model:` sets it, and
+// a figure no walking robot's odometry has, or a key the file does not have, is refused with
+// the file and the key named
+TEST(ControllerConfig, ShippedFileOverridesAndBadFigures) {
+  const std::string file = test::Source("models/weaver/controller.yaml");
+  const ControllerConfig shipped = LoadControllerConfig(file);
+  // the feet give on the floor: the body walks less than the encoders read, never more
+  EXPECT_LT(shipped.odometry_scale, 1.0);
+  EXPECT_GT(shipped.odometry_scale, 0.9);
+  Scenario s = ParseScenario(std::string(kGood) + "model:\n  controller.odometry_scale: 1\n", "m.yaml");
+  EXPECT_DOUBLE_EQ(LoadControllerConfig(file, s.model).odometry_scale, 1.0);
+  for (const BadModel& b : std::vector<BadModel>{{"controller.odometry_scale: 2", "controller.odometry_scale"},
+                                       {"controller.odometry_scale: -1", "controller.odometry_scale"},
+                                       {"controller.odometry_gain: 1", "controller.odometry_gain"}}) {
+    SCOPED_TRACE(b.block);
+    Scenario bad = ParseScenario(std::string(kGood) + "model:\n  " + b.block + "\n", "m.yaml");
+    try {
+      LoadControllerConfig(file, bad.model);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "m.yaml");
+      EXPECT_NE(std::string(e.what()).find(b.names), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace legi::scenario
 
@@ -403,10 +434,7 @@ TEST(ModelBlock, NestedAndDottedKeysReachTheModelFilesAndAreCheckedThere) {
 
   // a figure the file does not have, a mapping it does not have, a value its reader refuses:
   // each names the scenario, and the model file's key
-  struct Bad {
-    std::string block, names;
-  };
-  for (const Bad& b : std::vector<Bad>{{"surfaces.carpet.nope: 1", "surfaces.carpet.nope"},
+  for (const BadModel& b : std::vector<BadModel>{{"surfaces.carpet.nope: 1", "surfaces.carpet.nope"},
                                        {"surfaces.lava.object_friction: 1", "surfaces.lava"},
                                        {"servo.joint_models.coxa: MX-999", "servo.joint_models.coxa"},
                                        {"surfaces.carpet.object_friction: -1", "object_friction"}}) {

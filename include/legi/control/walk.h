@@ -18,7 +18,8 @@
 // - The tarsus is kept vertical on every leg (StanceController::Goals: the tracking IK with the
 //   tip direction pointing down).
 // - The distance is closed on leg odometry: the body's travel as the stance legs' encoders see
-//   it (their tips' mean displacement in the body frame). From one gait cycle into the cruise,
+//   it (their tips' mean displacement in the body frame), times the controller's calibrated
+//   odometry_scale (the feet give a little on the ground at each stance). From one gait cycle into the cruise,
 //   the cruise is lengthened by the share of the planned travel the odometry found missing (the
 //   servos' lag shortens every stance by a few millimetres), for as long as the ramp down lies
 //   beyond every step in flight.
@@ -63,6 +64,9 @@ struct WalkParams : scenario::WalkSpec, GuardParams {
   // threshold, the paper's 3200)
   std::array<double, kJointsPerLeg> threshold = kPaperLegThresholds;
   double settle_s = 0.5;        // second: lowering the swinging tips after a stop
+  // the body's travel per metre of leg odometry (the controller's calibration,
+  // models/weaver/controller.yaml; 1: the encoders' figure as it is)
+  double odometry_scale = 1.0;
   // the body's direction of travel, body frame (x forward, y left; made a unit vector): the
   // robot walks along it without turning, every stance tip moving the opposite way (OpenSHC's
   // linear velocity command; a path of several straight legs is several walks)

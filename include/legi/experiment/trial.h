@@ -88,6 +88,7 @@ struct TrialRecord {
     std::string gait;
     double commanded_m = 0;       // metre: the scenario's distance
     double distance_m = 0;        // metre: torso displacement along its heading at the start
+    double odometry_m = 0;        // metre: the same as the robot's own leg odometry has it
     double lateral_drift_m = 0;   // metre: the displacement across it (left positive)
     double heading_drift_deg = 0; // degree: the heading's change (left positive)
     double max_tilt_deg = 0;      // degree: the torso's largest tilt while walking

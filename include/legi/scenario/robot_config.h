@@ -62,4 +62,17 @@ struct ServoConfig {
 // With a scenario's `model:` entries (servo.*) applied when o has any.
 ServoConfig LoadServoConfig(const std::string& path, const ModelOverrides& o = {});
 
+// What the robot's controller holds of itself beyond the datasheet and the gains it sets:
+// figures measured on the robot (models/weaver/controller.yaml). Read by the controller, never
+// by the simulation.
+struct ControllerConfig {
+  // the body's travel per metre of leg odometry (the stance tips' travel the encoders see);
+  // below 1 when the feet give on the ground. Calibrated: tools/calibrate_odometry.sh
+  double odometry_scale = 1.0;
+};
+
+// Reads a controller.yaml. Throws legi::InputError.
+// With a scenario's `model:` entries (controller.*) applied when o has any.
+ControllerConfig LoadControllerConfig(const std::string& path, const ModelOverrides& o = {});
+
 }  // namespace legi::scenario

@@ -26,6 +26,9 @@ struct ModelFiles {
   std::string mjcf;      // models/weaver/weaver.xml
   std::string servos;    // models/weaver/servos.yaml
   std::string surfaces;  // models/surfaces.yaml
+  // models/weaver/controller.yaml: the controller's own (read by the controller, never by the
+  // simulation)
+  std::string controller;
   static ModelFiles Default();
 };
 
