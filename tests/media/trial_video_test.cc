@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <vector>
 
 #include "legi/common/error.h"
 #include "legi/scenario/robot_config.h"
@@ -183,6 +185,110 @@ TEST(TrialVideo, OverlayIsDrawn) {
   fixed.world_from_body->translate(Eigen::Vector3d(0, 0.2, 0));
   video.Render(sim.model(), sim.mutable_data(), sim.robot().root_body, fixed);
   EXPECT_GT(MeanAbsDiff(video.LastFrameRgb(), drawn), 1.0);
+}
+
+// The pixels a render changes against a reference render (any channel by more than 12 of 255:
+// the translucent fill's tint is about 20 on the box's faces).
+std::vector<bool> Changed(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+  std::vector<bool> m(a.size() / 3);
+  for (size_t i = 0; i < m.size(); ++i) {
+    for (int c = 0; c < 3; ++c) m[i] = m[i] || std::abs(a[3 * i + c] - b[3 * i + c]) > 12;
+  }
+  return m;
+}
+
+// the share of `mask`'s pixels within `radius` pixels of one of `within`'s
+double ShareNear(const std::vector<bool>& mask, const std::vector<bool>& within, int w, int h,
+                 int radius) {
+  int n = 0, near = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!mask[y * w + x]) continue;
+      ++n;
+      bool found = false;
+      for (int dy = -radius; dy <= radius && !found; ++dy) {
+        for (int dx = -radius; dx <= radius && !found; ++dx) {
+          const int u = x + dx, v = y + dy;
+          found = u >= 0 && v >= 0 && u < w && v < h && within[v * w + u];
+        }
+      }
+      near += found;
+    }
+  }
+  return n == 0 ? 0.0 : static_cast<double>(near) / n;
+}
+
+// The box seen from where the robot stood, drawn where it was seen (world_from_body at the
+// look), lies on the box after the robot has moved on: its pixels are the box's pixels. Drawn
+// in the torso's frame instead (no world_from_body), it leaves the box. The drawing depends on
+// the poses alone, so the robot is moved as a walk would have moved it (back, aside and
+// turned), its joints as they were.
+TEST(TrialVideo, ALookOverlayStaysOnTheBoxAfterTheRobotHasMoved) {
+  RobotWorld rw;
+  auto& sim = *rw.sim;
+  const int w = 640, h = 480;
+  VideoOptions options;
+  options.width_px = w;
+  options.height_px = h;
+  options.shadow_map_px = 0;  // no shadow: the box's pixels are the box's alone
+  const std::string dir = test::OutDir("overlay_world");
+  TrialVideo video(sim, dir + "/v.mp4", options);
+  Overlay look = BoxOverlay(rw);  // the box as a detection at the start pose has it
+  look.planned_path_m.clear();
+  look.key_points_m.clear();
+  look.selected_key_point = -1;
+  look.caption.clear();  // the text is drawn over the picture, not in the world
+  look.world_from_body = WorldFromBody(sim);
+  Overlay riding = look;
+  riding.world_from_body.reset();  // the same drawing, carried by the torso
+
+  // the robot 0.20 m back, 0.12 m to its left and turned 12 degrees left
+  const mjModel* m = sim.model();
+  mjData* d = sim.mutable_data();
+  const int root = m->jnt_qposadr[m->body_jntadr[sim.robot().root_body]];
+  d->qpos[root] -= 0.20;
+  d->qpos[root + 1] += 0.12;
+  Eigen::Quaterniond q(d->qpos[root + 3], d->qpos[root + 4], d->qpos[root + 5], d->qpos[root + 6]);
+  q = Eigen::AngleAxisd(12 * M_PI / 180, Eigen::Vector3d::UnitZ()) * q;
+  d->qpos[root + 3] = q.w();
+  d->qpos[root + 4] = q.x();
+  d->qpos[root + 5] = q.y();
+  d->qpos[root + 6] = q.z();
+  mj_forward(m, d);
+
+  video.Render(m, d, sim.robot().root_body, Overlay{});
+  const auto plain = video.LastFrameRgb();
+  video.Render(m, d, sim.robot().root_body, look);
+  const auto with_look = video.LastFrameRgb();
+  sensor::WritePng(dir + "/look_after_moving.png", w, h, 3, with_look);
+  video.Render(m, d, sim.robot().root_body, riding);
+  const auto with_riding = video.LastFrameRgb();
+  // the box's own pixels: the same view with the box taken away
+  const int box = m->jnt_qposadr[m->body_jntadr[sim.object_bodies().at(0)]];
+  const std::vector<double> saved(d->qpos + box, d->qpos + box + 3);
+  d->qpos[box] += 50;
+  mj_forward(m, d);
+  video.Render(m, d, sim.robot().root_body, Overlay{});
+  const auto no_box = video.LastFrameRgb();
+  std::copy(saved.begin(), saved.end(), d->qpos + box);
+  mj_forward(m, d);
+
+  const std::vector<bool> box_px = Changed(plain, no_box);
+  const std::vector<bool> look_px = Changed(plain, with_look);
+  const std::vector<bool> riding_px = Changed(plain, with_riding);
+  ASSERT_GT(std::count(box_px.begin(), box_px.end(), true), 2000) << "the box is in view";
+  ASSERT_GT(std::count(look_px.begin(), look_px.end(), true), 1000) << "the overlay is drawn";
+  // How near is on the box: the drawn box is BoxOverlay's detection, 1.1 cm off the true one,
+  // 3 % larger (0.5 cm at a corner) and turned 0.03 rad (0.5 cm at a corner), drawn with the
+  // fill's 4 mm margin and the edges' 3 mm radius: at most 2.5 cm from the box's silhouette. In
+  // pixels at the camera's distance from the point it looks at (the box is about as far).
+  const double px_per_m = h / (2 * options.distance_m * std::tan(m->vis.global.fovy * M_PI / 360));
+  const int kNearPx = static_cast<int>(std::ceil(0.025 * px_per_m));
+  // the overlay lies on the box: nearly all of its pixels, and it covers nearly all of the box
+  EXPECT_GT(ShareNear(look_px, box_px, w, h, kNearPx), 0.9);
+  EXPECT_GT(ShareNear(box_px, look_px, w, h, kNearPx), 0.9);
+  // carried by the torso, it is drawn where the box is not
+  EXPECT_LT(ShareNear(riding_px, box_px, w, h, kNearPx), 0.5);
 }
 
 // the depth camera and the video, each with its own GL context, rendering in turns
