@@ -65,9 +65,14 @@ WalkController::WalkController(const StanceController& stance, const WalkParams&
   stance_ = params.stride_m / params.speed_m_s;
   period_ = stance_ / DutyFactor(GaitFromName(params.gait));
   ramp_ = params.ramp_cycles * period_;
-  double cruise = params.distance_m / params.speed_m_s - ramp_;
-  if (cruise < 0) {  // too short to reach the cruise: two ramps that cover the distance
-    ramp_ = params.distance_m / params.speed_m_s;
+  speed_ = params.speed_m_s;
+  double cruise = params.distance_m / speed_ - ramp_;
+  if (cruise < 0) {
+    // too short to reach the cruise: the two ramps at the speed that covers the distance. Not
+    // shorter ramps: the legs of the first swing would then have nothing to step (the body at
+    // rest before their touch-down) and stay put in the body frame while the body moves,
+    // dragged along the floor (a 3 cm walk read 3209 mA on a coxa so)
+    speed_ = params.distance_m / ramp_;
     cruise = 0;
   }
   SetCruise(cruise);
@@ -100,7 +105,7 @@ Eigen::Vector3d WalkController::Along(double s, double z) const {
 }
 
 double WalkController::Travel(double t) const {
-  const double v = params_.speed_m_s;
+  const double v = speed_;
   if (t <= 0) return 0;
   if (t < ramp_) return v * ramp_ * SmoothStepIntegral(t / ramp_);
   const double up = v * ramp_ / 2;
@@ -168,7 +173,7 @@ void WalkController::Replan(double t) {
   if (t < ramp_ + period_ || planned < 0.05 || odometry_m_ <= 0) return;
   const double found = std::clamp(odometry_m_ / planned, 0.5, 1.5);
   const double cruise =
-      std::max(0.0, params_.distance_m / found / params_.speed_m_s - ramp_);
+      std::max(0.0, params_.distance_m / found / speed_ - ramp_);
   // every step in flight, and every stance under way, plans with the travel up to a period
   // ahead: the ramp down may move only while both the old and the new one start later
   const double horizon = t + period_;

@@ -78,8 +78,13 @@ TEST_F(Walk, TripodsSwingInTurnAndWaveOneLegAtATime) {
   }
 }
 
+// and so do they in a walk too short to reach the cruise speed (its ramps are as long, to a
+// lower speed): no leg stays put in the body frame while the others carry the body
 TEST_F(Walk, FeetOnTheGroundMoveTogetherAndTheWalkEndsAtStance) {
-  control::WalkParams p;  // tripod, 1 m at 0.08 m/s
+  for (double distance : {1.0, 0.12, 0.03}) {
+  SCOPED_TRACE(distance);
+  control::WalkParams p;  // tripod at 0.08 m/s
+  p.distance_m = distance;
   control::WalkController w(*stance_, p);
   const double dt = 0.01;
   double travelled = 0, apex = 0;
@@ -104,12 +109,13 @@ TEST_F(Walk, FeetOnTheGroundMoveTogetherAndTheWalkEndsAtStance) {
     EXPECT_NEAR(-step, w.Travel(t + dt) - w.Travel(t), 1e-9);
     travelled += -step;
   }
-  EXPECT_NEAR(travelled, 1.0, 1e-6);
-  EXPECT_NEAR(w.Travel(w.duration_s()), 1.0, 1e-12);
+  EXPECT_NEAR(travelled, distance, 1e-6);
+  EXPECT_NEAR(w.Travel(w.duration_s()), distance, 1e-12);
   EXPECT_NEAR(apex, p.step_height_m, 1e-3);
   const PerLeg<Eigen::Vector3d> end = w.TipsAt(w.duration_s());
   for (int leg = 0; leg < kLegs; ++leg) {
     EXPECT_LT((end[leg] - stance_->stance_tips()[leg]).norm(), 1e-9) << kLegNames[leg];
+  }
   }
 }
 

@@ -5,7 +5,8 @@
 // - The step frequency is fixed by the cruise: a stance lasts stride / speed, a gait cycle that
 //   over the gait's duty factor (tripod 1/2: the tripods AR CR BL and AL CL BR in turn; wave
 //   5/6: one leg at a time, CR BR AR CL BL AL). The body speed ramps up from rest and down to
-//   rest over `ramp_cycles` gait cycles (a smooth step), and every stance tip moves backwards in
+//   rest over `ramp_cycles` gait cycles (a smooth step; a walk too short to reach the cruise
+//   speed ramps as long, to the speed that covers it), and every stance tip moves backwards in
 //   the body frame at that speed, so that no two feet on the ground slip against each other.
 // - The body walks along `direction` (body frame, forward by default) without turning: the
 //   stance tips move the opposite way and every step is placed along it.
@@ -128,6 +129,7 @@ class WalkController {
   const StanceController& stance_ctl_;
   WalkParams params_;
   double period_ = 0, stance_ = 0, ramp_ = 0, cruise_ = 0, stop_ = 0, end_ = 0;
+  double speed_ = 0;  // metre per second: the top speed, below the cruise's for a short walk
   PerLeg<double> offset_{};
   Eigen::Vector2d direction_;  // unit
   legipulation::OverloadMonitor monitor_;  // the load guard's reading of params_.threshold
