@@ -100,6 +100,21 @@ json WalkJson(const TrialRecord::Walk& w) {
           {"offset_m", w.offset_m}};
 }
 
+json ObstaclesJson(const std::vector<TrialRecord::Obstacle>& obstacles) {
+  if (obstacles.empty()) return nullptr;
+  json all = json::array();
+  for (const auto& o : obstacles) {
+    all.push_back({{"name", o.name},
+                   {"met_at_m", o.met ? json(o.met_at_m) : json(nullptr)},
+                   {"actions", o.actions},
+                   {"first_attempt", o.manipulated ? json{{"end", o.first_attempt},
+                                                          {"in_corridor", o.first_attempt_in_corridor}}
+                                                   : json(nullptr)},
+                   {"final", o.final_result}});
+  }
+  return all;
+}
+
 json GuardJson(const std::vector<TrialRecord::GuardEvent>& events) {
   json guard = json::array();
   for (const auto& g : events) {

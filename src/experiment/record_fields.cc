@@ -14,6 +14,7 @@ using internal::FaultsJson;
 using internal::GuardJson;
 using internal::NamedPoses;
 using internal::Vec;
+using internal::ObstaclesJson;
 using internal::WalkJson;
 }  // namespace
 
@@ -267,6 +268,20 @@ void VisitAfter(const TrialRecord& r, RecordVisitor& v) {
            "plan finds no way past within the lane the robot does not walk: the block then "
            "holds `plan` and zeros"},
           r.walk.walked || !r.walk.plan.empty() ? WalkJson(r.walk) : json(nullptr));
+  v.Field({"obstacles", "array or null",
+           "each object's own course when the scenario walks (null when it does not), in the "
+           "scenario's order: `name`; `met_at_m` (the torso's travel along the line, metre, when "
+           "a look first found it in the way or a manipulation was first made on it; null when "
+           "never); `actions` (what the robot did about it, in order: each manipulation as "
+           "`<behaviour> (<leg>): <end>` with end `completed`, `overload_abort` or "
+           "`fault_abort`, and each walk plan about it as `stepped past, <m> m <side>` or `no "
+           "way past: at the front feet` / `not within the lane`); `first_attempt` (null when "
+           "never manipulated, else its first manipulation's `end` and `in_corridor`, whether "
+           "it was in the paper's corridor right after it); `final`: `touched` (the robot "
+           "touched it while walking), `blocked` (the walk refused at it), `passed` (the torso "
+           "ended beyond its centre along the line) or `not_reached`. The scorer's: a look's box "
+           "stands for the object whose true centre lies nearest the box's centre, within 0.2 m"},
+          ObstaclesJson(r.obstacles));
   v.Field({"warnings", "string",
            "MuJoCo warnings, `\"\"` when none (a warning while stepping ends the trial as a run "
            "error)"},

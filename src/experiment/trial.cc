@@ -71,7 +71,13 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
   r_.trial = o.trial;
   r_.seed = seeds_.trial;
   r_.expected_outcome = s.expect.outcome;
-  for (const auto& placed : world_.objects) r_.object_names.push_back(placed.spec.name);
+  for (const auto& placed : world_.objects) {
+    r_.object_names.push_back(placed.spec.name);
+    if (!s.walk.enabled) continue;
+    TrialRecord::Obstacle o;
+    o.name = placed.spec.name;
+    r_.obstacles.push_back(o);
+  }
   camera_.SetFaults(s.faults.camera);
   sim_.servos().SetBusFaults(s.faults.servos.effort_noise_counts, s.faults.servos.dropout_fraction);
   r_.faults_injected = s.faults.any();
@@ -171,6 +177,7 @@ bool TrialRun::Attempt(int attempt, bool for_walk, const scenario::BehaviourSpec
   }
   const perception::Detection& det = *latest;
   const std::vector<int>& legs = act.legs;
+  const int seen = r_.obstacles.empty() ? -1 : ObjectSeen(det);  // the scorer's match
   control::ManipulationParams mp;
   mp.overload_threshold = s_.overload_threshold;
   mp.not_supporting = act.not_supporting;
@@ -194,6 +201,19 @@ bool TrialRun::Attempt(int attempt, bool for_walk, const scenario::BehaviourSpec
   loop_.Manipulate(ctl, o_.max_motion_s);
   if (bag_) bag_->EndAttempt(sim_);
   RecordAttemptEnd(ctl, legs, t0);
+  if (seen >= 0) {
+    const std::string end =
+        ctl.overload() ? "overload_abort" : ctl.fault() ? "fault_abort" : "completed";
+    ObstacleAction(seen, b.name + " (" + (legs.size() == 2 ? "both" : kLegNames[legs[0]]) +
+                             "): " + end);
+    TrialRecord::Obstacle& o = r_.obstacles[seen];
+    if (!o.manipulated) {
+      o.manipulated = true;
+      o.first_attempt = end;
+      o.first_attempt_in_corridor = InCorridor(world_.objects[seen].spec,
+                                               ToBody(sim_.ObjectPose(seen), start_), r_.corridor);
+    }
+  }
   if (attempt == 0) {
     std::vector<std::array<double, 3>> poses;
     r_.first_attempt_outcome = ScoreNow(false, &poses);
@@ -298,6 +318,7 @@ void TrialRun::EnsureLog() {
 // the final score and what the record says besides it
 void TrialRun::Finish() {
   r_.outcome = ScoreNow(true, &r_.object_final_m);
+  ObstaclesAtTheEnd();
   r_.paper_path_clear = in_path_at_end_ < 0;
   r_.success = s_.expect.Met(r_.outcome);
   if (!r_.first_attempt_outcome) r_.first_attempt_outcome = r_.outcome;

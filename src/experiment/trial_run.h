@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,6 +59,14 @@ class TrialRun {
   bool Fell() const;
   // the nearest obstacle in corridor c (index into the world's objects, -1 when none)
   int ObstaclesIn(const Corridor& c, std::vector<std::array<double, 3>>* poses) const;
+  // the scorer's, for each obstacle's own course (TrialRecord::Obstacle): the object a look's
+  // box stands for (the one whose true centre is nearest the box's, within kMatchM; -1 none),
+  // the torso's travel along the line now, and what the robot did about object i
+  int ObjectSeen(const perception::Detection& det) const;
+  double TravelNow() const;
+  void ObstacleAction(int i, const std::string& action);
+  void NoteThePlan(const mission::WalkPath& path);  // a walk look's plan, about what it saw
+  void ObstaclesAtTheEnd();
 
   const scenario::Scenario& s_;
   const TrialOptions& o_;
@@ -90,6 +99,8 @@ class TrialRun {
   bool manipulated_ = false;
   bool last_fault_abort_ = false;
   bool walk_refused_ = false;  // the scenario's walk was not made: no way past within the lane
+  int refused_at_ = -1;        // the object the walk refused at (the scorer's match), -1 none
+  std::map<int, bool> touched_;  // the objects the robot touched while walking (WalkWatch)
   bool may_retry_ = true;  // the mission allows another attempt after the last one
   bool may_act_ = true;    // the mission allows another manipulation at all (the walk's pushes)
   double drift_ = 0;  // metre: the torso's horizontal displacement before any walk

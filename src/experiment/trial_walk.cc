@@ -1,6 +1,7 @@
 // The trial's walk (trial_run.h): straight ahead, or with walk.around planned from looks.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "legi/mission/walk_path.h"
 #include "observers/walk_watch.h"
@@ -13,6 +14,10 @@ namespace legi::experiment::internal {
 namespace {
 constexpr double kArrivedM = 0.02;  // metre: less than this left to the goal, the walk is over
 constexpr int kMostLooks = 20;      // looks in one walk, at most
+// metre: a look's box whose centre is further than this from every object's true centre
+// stands for none of them (the box seen is the part in view: of a box cut by the view's edge,
+// its centre lies off the object's by up to half its size)
+constexpr double kMatchM = 0.2;
 }  // namespace
 
 // the scenario's walk from where the robot stands: straight ahead, or (walk.around) planned
@@ -40,6 +45,7 @@ void TrialRun::Walk() {
     WalkParts(mission::StraightWalk(s_.walk).legs, &watch, &progress);
   }
   loop_.Unobserve(&watch);
+  touched_ = watch.touched;
   if (!w.walked) return;  // refused before its first step: nothing walked
   w.odometry_m = progress;
   w.duration_s = sim_.time() - t0;
@@ -59,6 +65,7 @@ void TrialRun::WalkAround(WalkWatch* watch, double* odometry_m) {
     rest.distance_m = s_.walk.distance_m - progress;
     mission::WalkPath path = PlanTheWalk(rest);
     if (video_) video_->ShowLook(sim_, perception_.Latest(), path, look + 1);
+    NoteThePlan(path);
     while (!path.passable && may_act_ && pushes < s_.walk.pushes) {
       ++pushes;
       const int before = r_.attempts;
@@ -71,11 +78,13 @@ void TrialRun::WalkAround(WalkWatch* watch, double* odometry_m) {
       Observe();
       path = PlanTheWalk(rest);
       if (video_) video_->ShowLook(sim_, perception_.Latest(), path, look + 1);
+      NoteThePlan(path);
     }
     w.plan += (w.plan.empty() ? "" : "; ") + path.why;
     if (std::abs(path.offset_m) > std::abs(w.offset_m)) w.offset_m = path.offset_m;
     if (!path.passable) {  // the walk the scenario asks for is not made: blocked, at stance
       walk_refused_ = true;
+      if (perception_.Latest()) refused_at_ = ObjectSeen(*perception_.Latest());
       r_.note = path.why;
       return;
     }
@@ -125,6 +134,68 @@ mission::WalkPath TrialRun::PlanTheWalk(const scenario::WalkSpec& rest) {
   StandLooking(true);  // what lies ahead now, as the robot sees it, its own legs left out
   return mission::PlanWalk(kin_, stance_.stance_q(), perception_.Latest(), rest,
                            s_.perception.workspace);
+}
+
+// what a look's plan did about the object it saw in the way (a step past, or none within the
+// lane): that object's course in the record; a box the walk passes straight is not in the way
+void TrialRun::NoteThePlan(const mission::WalkPath& path) {
+  const auto& look = perception_.Latest();
+  if (r_.obstacles.empty() || !look || (path.passable && path.offset_m == 0)) return;
+  char text[64];
+  if (path.passable) {
+    std::snprintf(text, sizeof text, "stepped past, %.3f m %s", std::abs(path.offset_m),
+                  path.offset_m > 0 ? "left" : "right");
+  } else {
+    std::snprintf(text, sizeof text, "no way past: %s",
+                  path.at_feet ? "at the front feet" : "not within the lane");
+  }
+  ObstacleAction(ObjectSeen(*look), text);
+}
+
+int TrialRun::ObjectSeen(const perception::Detection& det) const {
+  if (!det.detected) return -1;
+  const sim::TorsoPose now = sim_.Torso();
+  const Eigen::Vector3d c = now.position + now.orientation * det.box.center_m;
+  int best = -1;
+  double nearest = kMatchM;
+  for (size_t i = 0; i < world_.objects.size(); ++i) {
+    const std::array<double, 3> p = sim_.ObjectPose(static_cast<int>(i));
+    const double d = std::hypot(p[0] - c.x(), p[1] - c.y());
+    if (d < nearest) {
+      nearest = d;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+double TrialRun::TravelNow() const {
+  const Eigen::Vector3d d = sim_.Torso().position - start_.position;
+  return std::cos(start_.yaw_rad) * d.x() + std::sin(start_.yaw_rad) * d.y();
+}
+
+void TrialRun::ObstacleAction(int i, const std::string& action) {
+  if (i < 0 || i >= static_cast<int>(r_.obstacles.size())) return;
+  TrialRecord::Obstacle& o = r_.obstacles[i];
+  if (!o.met) {
+    o.met = true;
+    o.met_at_m = TravelNow();
+  }
+  o.actions.push_back(action);
+}
+
+// each object at the end: touched while walking, the one the walk refused at, passed (the torso
+// ended beyond its centre along the line), or not reached
+void TrialRun::ObstaclesAtTheEnd() {
+  for (size_t i = 0; i < r_.obstacles.size(); ++i) {
+    const int k = static_cast<int>(i);
+    const double x = ToBody(sim_.ObjectPose(k), start_)[0];
+    std::string& end = r_.obstacles[i].final_result;
+    if (touched_.count(k)) end = "touched";
+    else if (k == refused_at_) end = "blocked";
+    else if (r_.walk.walked && x < r_.walk.distance_m) end = "passed";
+    else end = "not_reached";
+  }
 }
 
 }  // namespace legi::experiment::internal

@@ -2,6 +2,7 @@
 // in the feet's way and steps past the rest, within its lane and never touching an obstacle.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "legi/experiment/trial.h"
@@ -59,6 +60,18 @@ TEST(WalkAround, ABoxAtTheFrontFeetIsMovedAheadAndThenPassedWithoutContact) {
   EXPECT_TRUE(r.walk.reached_goal) << r.walk.goal_error_m << " m off; " << r.note;
   EXPECT_TRUE(r.walk.in_lane) << r.walk.max_lane_offset_m;
   EXPECT_EQ(r.outcome, scenario::Outcome::kCleared) << r.note;
+  // the box's own course: met where the robot stood, pushed by the paper's leg, then nudged
+  // ahead and stepped past, passed at the end
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  const experiment::TrialRecord::Obstacle& box = r.obstacles[0];
+  EXPECT_TRUE(box.met);
+  EXPECT_LT(std::abs(box.met_at_m), 0.02) << "met before the first step";
+  ASSERT_GE(box.actions.size(), 3u);
+  EXPECT_EQ(box.actions[0], "push_aside (AL): completed");
+  EXPECT_EQ(box.first_attempt, "completed");
+  EXPECT_TRUE(Has(box.actions[box.actions.size() - 2], "nudge_ahead (AR)")) << box.actions[1];
+  EXPECT_TRUE(Has(box.actions.back(), "stepped past")) << box.actions.back();
+  EXPECT_EQ(box.final_result, "passed");
 }
 
 // the post is stepped past on its left, within the lane, and the robot reaches its goal
@@ -71,10 +84,17 @@ TEST(WalkAround, APostBesideTheFeetsLineIsSteppedPastWithoutContact) {
   EXPECT_GT(r.walk.offset_m, 0) << "to the post's left, away from it";
   EXPECT_TRUE(r.walk.reached_goal) << r.walk.goal_error_m << " m off; " << r.note;
   EXPECT_TRUE(r.walk.in_lane) << r.walk.max_lane_offset_m;
+  // met at the first look, never manipulated, passed
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  EXPECT_TRUE(r.obstacles[0].met);
+  EXPECT_FALSE(r.obstacles[0].manipulated);
+  ASSERT_EQ(r.obstacles[0].actions.size(), 1u);
+  EXPECT_TRUE(Has(r.obstacles[0].actions[0], "stepped past")) << r.obstacles[0].actions[0];
+  EXPECT_EQ(r.obstacles[0].final_result, "passed");
 }
 
-// in a lane too narrow to step past it, the post is pushed (it is fixed: the push is abandoned
-// on its overload) and the walk is not made: blocked, at stance, the post never walked into
+// in a lane too narrow to step past it, the post is pushed (it is fixed: it stays where it is)
+// and the walk is not made: blocked, at stance, the post never walked into
 TEST(WalkAround, ALaneTooNarrowForTheStepEndsInAPushOrBlockedNeverInAContact) {
   experiment::TrialOptions o;
   const experiment::TrialRecord r = experiment::RunTrial(PostBeside(0.03), o);
@@ -85,6 +105,15 @@ TEST(WalkAround, ALaneTooNarrowForTheStepEndsInAPushOrBlockedNeverInAContact) {
   EXPECT_EQ(r.outcome, scenario::Outcome::kBlocked) << r.note;
   EXPECT_TRUE(r.leg_at_stance) << r.note;
   EXPECT_LT(r.walk.distance_m, 0.05) << "not walked into the post";
+  // the post's own course: no way past, pushed, no way past still, refused at
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  const experiment::TrialRecord::Obstacle& post = r.obstacles[0];
+  EXPECT_TRUE(post.manipulated);
+  ASSERT_GE(post.actions.size(), 3u);
+  EXPECT_EQ(post.actions[0], "no way past: not within the lane");
+  EXPECT_TRUE(Has(post.actions[1], "push_aside")) << post.actions[1];
+  EXPECT_EQ(post.actions.back(), "no way past: not within the lane");
+  EXPECT_EQ(post.final_result, "blocked");
 }
 
 }  // namespace

@@ -113,6 +113,21 @@ struct TrialRecord {
     std::string plan;
     double offset_m = 0;
   } walk;
+  // each object's own course, in the scenario's order, when the scenario walks (empty
+  // otherwise; docs/records.md): where the robot met it, what it did about it, how the first
+  // manipulation of it ended and where it is at the end. The scorer's: a look's box is matched
+  // to the object whose true centre lies nearest it
+  struct Obstacle {
+    std::string name;
+    bool met = false;      // a look found it in the way, or a manipulation was made on it
+    double met_at_m = 0;   // metre: the torso's travel along the line then (truth)
+    std::vector<std::string> actions;  // in order: the walk's plans about it, its manipulations
+    bool manipulated = false;
+    std::string first_attempt;               // the first manipulation's end (completed, ...)
+    bool first_attempt_in_corridor = false;  // right after it: in the paper's corridor
+    std::string final_result;  // touched, blocked (the walk refused at it), passed, not_reached
+  };
+  std::vector<Obstacle> obstacles;
   // the paper's criterion alone: no obstacle in the path corridor at the end, whatever a walk did
   bool paper_path_clear = false;
   std::string warnings;       // MuJoCo warnings, empty when none

@@ -41,16 +41,19 @@ class WalkWatch : public LoopObserver {
     }
   }
   bool walking = false;
+  std::map<int, bool> touched;  // object index -> the robot touched it while walking
 
   void AfterStep(sim::Simulation& sim) override {
     if (!walking) return;
     const mjModel* m = sim.model();
     const mjData* d = sim.data();
-    for (int c = 0; c < d->ncon && !w_.obstacle_contact; ++c) {
+    for (int c = 0; c < d->ncon; ++c) {
       const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
       for (auto [robot, other] : {std::pair{b1, b2}, std::pair{b2, b1}}) {
         auto it = object_of_body_.find(other);
-        if (m->body_rootid[robot] == robot_root_ && it != object_of_body_.end()) {
+        if (m->body_rootid[robot] != robot_root_ || it == object_of_body_.end()) continue;
+        touched[it->second] = true;
+        if (!w_.obstacle_contact) {  // the first contact, told in the record
           w_.obstacle_contact = true;
           w_.contact_object = sim.world().objects[it->second].spec.name;
           const char* body = mj_id2name(m, mjOBJ_BODY, robot);
