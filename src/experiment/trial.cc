@@ -63,7 +63,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
       mission_(kin_, s, behaviour_),
       camera_(sim_, s.camera, seeds_.camera()),
       loop_(sim_, servo_.bus_period_s),
-      perception_(camera_, s.perception),
+      perception_(camera_, s.perception, WalkLookParams(s)),
       faults_(s.faults.servos, r_) {
   r_.scenario = s.name;
   r_.file = s.file;
@@ -140,6 +140,7 @@ void TrialRun::StandLooking(bool leave_out_legs) {
   // looks run the paper's pipeline as it is
   perception_.SetSelf(leave_out_legs ? RobotLegs(kin_, ReadBus(sim_).positions)
                                      : std::vector<perception::Capsule>());
+  perception_.walk_look = leave_out_legs;
   perception_.looking = true;
   const int steps = loop_.StandSteps(o_.perceive_s);
   perception_.look_last_step_s = sim_.time() + (steps - 1) * sim_.timestep();

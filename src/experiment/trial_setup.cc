@@ -40,6 +40,14 @@ control::WalkParams WalkParamsOf(const scenario::Scenario& s,
   return p;
 }
 
+std::optional<scenario::PerceptionParams> WalkLookParams(const scenario::Scenario& s) {
+  if (!s.walk.enabled || !s.walk.around) return std::nullopt;
+  scenario::PerceptionParams p = s.perception;
+  p.workspace.y_min_m = s.walk.look_y_min_m;
+  p.workspace.y_max_m = s.walk.look_y_max_m;
+  return p;
+}
+
 // a stride or a step the legs cannot make is bad input, found before the trial runs
 void CheckWalk(const scenario::Scenario& s, const control::StanceController& stance) {
   try {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ sim::WorldSpec TrialWorld(const scenario::Scenario& s, const TrialSeeds& seeds,
 std::string UrdfOf(const sim::ModelFiles& f);  // the robot's URDF, beside its MJCF
 control::WalkParams WalkParamsOf(const scenario::Scenario& s,
                                  const scenario::ControllerConfig& controller);
+// the walk looks' perception (walk.around: the passthrough across is walk.look_y_m); none
+// without walk.around
+std::optional<scenario::PerceptionParams> WalkLookParams(const scenario::Scenario& s);
 // a stride or a step the legs cannot make is bad input (legi::InputError naming `walk`)
 void CheckWalk(const scenario::Scenario& s, const control::StanceController& stance);
 // checks the objects' placement, builds the plant, resets the simulation to its stance

@@ -133,7 +133,7 @@ bool TrialRun::WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* 
 mission::WalkPath TrialRun::PlanTheWalk(const scenario::WalkSpec& rest) {
   StandLooking(true);  // what lies ahead now, as the robot sees it, its own legs left out
   return mission::PlanWalk(kin_, stance_.stance_q(), perception_.Latest(), rest,
-                           s_.perception.workspace);
+                           WalkLookParams(s_)->workspace);
 }
 
 // what a look's plan did about the object it saw in the way (a step past, or none within the

@@ -131,11 +131,12 @@ WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stan
   const perception::Box& box = look->box;
   Interval across, along;
   Footprint(box, &across, &along);
-  // cut by the edge of what perception sees: the box may go on beyond it
+  // cut by the edge of what perception sees (its passthrough, or the camera's image): the box
+  // may go on beyond it
   constexpr double kOn = std::numeric_limits<double>::infinity();
-  if (across.lo <= seen.y_min_m + m.edge_m) across.lo = -kOn;
-  if (across.hi >= seen.y_max_m - m.edge_m) across.hi = kOn;
-  if (along.hi >= seen.x_max_m - m.edge_m) along.hi = kOn;
+  if (across.lo <= seen.y_min_m + m.edge_m || look->cut_right) across.lo = -kOn;
+  if (across.hi >= seen.y_max_m - m.edge_m || look->cut_left) across.hi = kOn;
+  if (along.hi >= seen.x_max_m - m.edge_m || look->cut_top) along.hi = kOn;
   // the front feet's and the rear feet's x at the stance (the rear's at most the body's)
   double front_x = -kOn, rear_x = 0;
   for (const Eigen::Vector3d& tip : kin.Tips(stance_q)) {
@@ -155,7 +156,7 @@ WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stan
     std::snprintf(text, sizeof text, ": it is at the front feet, %.2f m ahead of them",
                   along.lo - front_x);
     WalkPath path = NoWay(Seen(box) + text);
-  path.at_feet = true;
+    path.at_feet = true;
     return path;
   }
   // the smallest sideways step within the lane that clears it, left or right

@@ -141,6 +141,25 @@ void ObstacleDetector::Reserve(const Intrinsics& intrinsics) {
 
 void ObstacleDetector::Reserve(const Cloud& like) { impl_->passthrough.Reserve(like); }
 
+namespace {
+// Detection::cut_*: the chosen cluster's voxels projected into the image (the frame's intrinsics
+// and camera pose), each with its voxel's width in pixels at its depth
+void FindCutByTheView(const DepthImage& depth, double leaf_m, Detection* d) {
+  const Intrinsics& k = depth.intrinsics;
+  const Eigen::Isometry3d optical_from_body = depth.body_from_optical.inverse();
+  for (const Eigen::Vector3f& p : d->object_points_m) {
+    const Eigen::Vector3d c = optical_from_body * p.cast<double>();
+    if (!(c.z() > 0)) continue;
+    const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
+    const double du = k.fx * leaf_m / c.z(), dv = k.fy * leaf_m / c.z();
+    // optical x is right in the image: the body's -y
+    d->cut_left = d->cut_left || u < du;
+    d->cut_right = d->cut_right || u > k.width - 1 - du;
+    d->cut_top = d->cut_top || v < dv;
+  }
+}
+}  // namespace
+
 Detection ObstacleDetector::Detect(const DepthImage& depth) {
   Detection d;
   StageLog log(&d);
@@ -156,6 +175,7 @@ Detection ObstacleDetector::Detect(const DepthImage& depth) {
   d.edge_pixels_dropped = impl_->passthrough.edge_dropped();
   if (!log.End("passthrough", impl_->passthrough.size(), "no point inside the workspace")) return d;
   impl_->RunAfterPassthrough(d, log);
+  if (d.detected) FindCutByTheView(depth, impl_->p.voxel_leaf_m, &d);
   return d;
 }
 

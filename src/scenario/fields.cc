@@ -88,6 +88,12 @@ void VisitWalk(WalkSpec& w, FieldVisitor& v) {
            {"metre", "with `around`: how far the robot walks straight before it stops and looks "
                      "again (a look covers the passthrough's 0.65 m ahead of the body, 0.45 m "
                      "ahead of the front feet)"});
+  v.Range("look_y_m", &w.look_y_min_m, &w.look_y_max_m,
+          {"[min, max] m", "with `around`: the walk looks' passthrough across, body y (their "
+                           "`x_m` and `z_m` are `perception.passthrough`'s): wider than the "
+                           "manipulation's, for a box beside the feet's line is met whole, not cut "
+                           "by the passthrough's edge. The camera's view bounds it (a box the "
+                           "image's edge cuts is planned as going on beyond it)"});
   v.Word("at_feet_behaviour", &w.at_feet_behaviour, {}, false,
          "a name in `models/behaviours.yaml`",
          {"word", "with `around`: the behaviour run on a box the plan finds at the front feet "

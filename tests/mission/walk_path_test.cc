@@ -102,6 +102,15 @@ TEST_F(WalkPathTest, WhatCannotBePassedWithinTheLaneIsSaid) {
   // passed on that side, and the step to its left is more than the lane leaves
   const WalkPath cut = Plan(Box(0.45, -0.31, 0.08, 0.115));
   EXPECT_FALSE(cut.passable) << cut.why;
+  // and so is it within the wider passthrough when the camera's image cuts it on that side
+  perception::Detection in_view_no_more = Box(0.45, -0.31, 0.08, 0.115);
+  in_view_no_more.cut_right = true;
+  EXPECT_FALSE(PlanWalk(kin, q, in_view_no_more, walk, wide_view).passable);
+  // cut on its left instead (towards the path) it may reach across the whole path
+  in_view_no_more.cut_right = false;
+  in_view_no_more.cut_left = true;
+  const WalkPath cut_left = PlanWalk(kin, q, in_view_no_more, walk, wide_view);
+  EXPECT_FALSE(cut_left.passable) << "its left, towards the path, may go on: " << cut_left.why;
   const WalkPath wide = Plan(Box(0.35, 0.0, 0.68, 0.115));
   EXPECT_FALSE(wide.passable);
   EXPECT_TRUE(wide.legs.empty());

@@ -127,6 +127,35 @@ TEST(Pipeline, TheCloserOfTwoObstaclesIsChosen) {
   }
 }
 
+// A box the image's edge cuts is told so (the walk's plan then takes it as going on beyond the
+// view), on the side the edge cuts it; a box wholly in view is not. The passthrough is opened
+// wide across so that the image's edge, not the passthrough's, is the one met.
+TEST(Pipeline, ABoxCutByTheImagesEdgeIsToldSo) {
+  PerceptionParams wide;
+  wide.workspace.y_min_m = -1.0;
+  wide.workspace.y_max_m = 1.0;
+  const Detection whole = DetectObstacle(Frame({BoxOnFloor(0.45, 0, 0.10, 0.10, 0.10, 0, kFloorZ)}), wide);
+  ASSERT_TRUE(whole.detected) << whole.failure;
+  EXPECT_FALSE(whole.cut_left || whole.cut_right || whole.cut_top);
+  for (double side : {1.0, -1.0}) {
+    SCOPED_TRACE(side);
+    // 0.8 m wide across, its near edge 0.15 m off the centre line: beyond the 87 degree view's
+    // edge on its side at 0.45 m ahead
+    const Detection d =
+        DetectObstacle(Frame({BoxOnFloor(0.45, side * 0.55, 0.10, 0.80, 0.10, 0, kFloorZ)}), wide);
+    ASSERT_TRUE(d.detected) << d.failure;
+    EXPECT_EQ(d.cut_left, side > 0);
+    EXPECT_EQ(d.cut_right, side < 0);
+    EXPECT_FALSE(d.cut_top);
+    // what is in view of it ends short of its true outer side
+    EXPECT_LT(std::abs(d.box.center_m.y()) + d.box.size_m.y() / 2, 0.95);
+  }
+  // and a box taller than the view at its distance is cut at the top
+  const Detection tall = DetectObstacle(Frame({BoxOnFloor(0.45, 0, 0.10, 0.10, 0.60, 0, kFloorZ)}), wide);
+  ASSERT_TRUE(tall.detected) << tall.failure;
+  EXPECT_TRUE(tall.cut_top);
+}
+
 // The robot's own links, given to the detector, are not the world: a "leg" (a thin upright box
 // near the camera, as a front leg's knee in view) chosen as the closest obstacle without them is
 // left out with them, and the box behind it is found; without links given nothing changes

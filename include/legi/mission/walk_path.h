@@ -48,7 +48,7 @@ WalkPath StraightWalk(const scenario::WalkSpec& walk);
 // kin and stance_q: the robot's URDF and its stance (where the legs are when it walks);
 // look: the box of the look before the walk (none, or not detected: the path is clear as far
 // as the robot knows); seen: the part of the world perception looks at (its passthrough), for
-// a box cut by its edge may go on beyond it.
+// a box cut by its edge, or by the image's (Detection::cut_*), may go on beyond it.
 WalkPath PlanWalk(const kinematics::RobotKinematics& kin, const JointArray& stance_q,
                   const std::optional<perception::Detection>& look, const scenario::WalkSpec& walk,
                   const scenario::Workspace& seen, const PathMargins& margins = {});

@@ -97,6 +97,11 @@ struct Detection {
   int edge_pixels_dropped = 0;   // flying pixels the depth-edge filter removed (organized input)
   int self_points_dropped = 0;   // workspace points on the robot's own links (SetSelf)
   int fringe_voxels_dropped = 0;  // the chosen cluster's sparse voxels left out of the box
+  // The chosen cluster reaches the depth image's edge (a voxel of it within a voxel's width of
+  // the border): the object may go on beyond what the camera sees. Left and right as in the
+  // body frame (+y left); far: the image's top edge. Depth image input only (a cloud has no
+  // border): false otherwise.
+  bool cut_left = false, cut_right = false, cut_top = false;
 
   bool ground_found = false;
   Plane ground;

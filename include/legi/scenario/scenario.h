@@ -124,6 +124,9 @@ struct WalkSpec {
   double lane_m = 0.10;         // metre: the torso centre's largest offset from the line ahead
   bool around = false;          // plan the walk around what a look before it shows
   double look_every_m = 0.4;    // metre: with around, walked straight before the next look
+  // metre, body y: with around, the walk looks' passthrough across (the camera's view bounds
+  // it), wider than the manipulation's
+  double look_y_min_m = -0.45, look_y_max_m = 0.45;
   // with around: the behaviour (models/behaviours.yaml) run on a box at the front feet, where
   // a step aside would take them along its face
   std::string at_feet_behaviour = "nudge_ahead";

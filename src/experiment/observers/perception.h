@@ -31,13 +31,20 @@ namespace legi::experiment::internal {
 // (the trial acts on the last frame of a look, so the result is the same).
 class Perception : public LoopObserver {
  public:
-  Perception(sensor::DepthCamera& camera, const scenario::PerceptionParams& params)
+  // walk: the walk looks' parameters (walk.around), when the trial has them
+  Perception(sensor::DepthCamera& camera, const scenario::PerceptionParams& params,
+             const std::optional<scenario::PerceptionParams>& walk = std::nullopt)
       : camera_(camera), detector_(params) {
     // the buffers for the camera's frames now, not in the first frame the robot looks at
     detector_.Reserve(camera_.intrinsics());
+    if (walk) {
+      walk_detector_.emplace(*walk);
+      walk_detector_->Reserve(camera_.intrinsics());
+    }
   }
 
   bool looking = false;
+  bool walk_look = false;  // the frames to come are a walk's look (its own parameters)
   double look_last_step_s = 0;        // the time of the look's last step
   int captures = 0;                   // frames delivered by the camera while looking
   int detections = 0;                 // frames the pipeline ran on
@@ -74,7 +81,7 @@ class Perception : public LoopObserver {
     if (newest_) {
       auto t0 = std::chrono::steady_clock::now();
       CpuScope cpu(&perception_cpu_ms);
-      latest_ = detector_.Detect(*newest_);
+      latest_ = (walk_look && walk_detector_ ? *walk_detector_ : detector_).Detect(*newest_);
       newest_.reset();
       ++detections;
       detect_wall_s += Since(t0);
@@ -83,7 +90,10 @@ class Perception : public LoopObserver {
   }
 
   // the robot's own links for the frames to come (the detector drops their points)
-  void SetSelf(std::vector<perception::Capsule> links) { detector_.SetSelf(std::move(links)); }
+  void SetSelf(std::vector<perception::Capsule> links) {
+    if (walk_detector_) walk_detector_->SetSelf(links);
+    detector_.SetSelf(std::move(links));
+  }
 
   // a fresh look: what was seen before does not count
   void Forget() {
@@ -105,6 +115,7 @@ class Perception : public LoopObserver {
 
   sensor::DepthCamera& camera_;
   perception::ObstacleDetector detector_;
+  std::optional<perception::ObstacleDetector> walk_detector_;
   std::optional<DepthImage> newest_;           // not yet identified
   std::optional<perception::Detection> latest_;
   double last_stamp_ = -1;
