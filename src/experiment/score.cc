@@ -16,8 +16,10 @@ scenario::Outcome Score(const ScoreInput& in) {
   if (in.fell) return Outcome::kFell;
   // a walk that touched an object: the path was not clear, whatever the manipulation did
   if (in.walked && in.walk_contact) return Outcome::kBlocked;
-  if (in.overload_abort) return Outcome::kOverloadAbort;
   const bool walk_failed = in.walked && !in.walk_complete;
+  // an obstacle the leg could not move (the overload abort) and the walk could not pass: the
+  // walk's answer, blocked (the record keeps overload_triggered)
+  if (in.overload_abort) return walk_failed ? Outcome::kBlocked : Outcome::kOverloadAbort;
   if (!in.obstacle_at_start) return walk_failed ? Outcome::kBlocked : Outcome::kNoObstacle;
   if (in.obstacle_at_end && in.fault_abort) return Outcome::kFaultAbort;
   if (in.obstacle_at_end) return in.detected ? Outcome::kBlocked : Outcome::kNotDetected;

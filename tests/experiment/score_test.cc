@@ -97,6 +97,9 @@ TEST(Score, AWalkingScenarioNeedsTheWalk) {
   EXPECT_EQ(Score(in), scenario::Outcome::kBlocked) << "too heavy to move, then walked into";
   in.walk_contact = false;
   EXPECT_EQ(Score(in), scenario::Outcome::kOverloadAbort) << "too heavy, walked past untouched";
+  in.walk_complete = false;
+  EXPECT_EQ(Score(in), scenario::Outcome::kBlocked)
+      << "too heavy to move and no way past: the walk refused, at stance";
   in.fell = true;
   EXPECT_EQ(Score(in), scenario::Outcome::kFell);
   ScoreInput nothing;
