@@ -2,8 +2,9 @@
 # Calibration of the controller's odometry scale (models/weaver/controller.yaml,
 # controller.odometry_scale): the body's travel per metre of leg odometry.
 #
-# Fit: the straight 1 m walks with nothing in front (scenarios/walk/walk_nothing_carpet,
-# _concrete, _marble) run with the scale at 1 (the encoders' figure as it is). Each trial gives
+# Fit: the 1 m walks with nothing in front (scenarios/walk/walk_nothing_carpet, _concrete,
+# _marble) walked straight in one go (walk.around off) with the scale at 1 (the encoders' figure
+# as it is). Each trial gives
 # the torso's travel along its start heading (walk.distance_m: the tape measure on the robot)
 # and the odometry's (walk.odometry_m); the fitted scale is their least-squares ratio through the
 # origin over all trials, printed to three decimals.
@@ -41,7 +42,7 @@ run() {  # name, then legipulate's arguments
 }
 for s in carpet concrete marble; do
   run "fit_$s" sweep "$root/scenarios/walk/walk_nothing_$s.yaml" \
-    --vary model.controller.odometry_scale=1
+    --vary walk.around=false --vary model.controller.odometry_scale=1
 done
 run check batch "$root/scenarios/courses/course_nothing.yaml"
 

@@ -74,7 +74,8 @@ rm -rf "$OUT/batch"
 
 # the gait: one walking trial with nothing in front, its walk.csv
 rm -rf "$OUT/walk_run"
-"$LEGIPULATE" run scenarios/walk/walk_nothing_carpet.yaml --out "$OUT/walk_run" --log "$OUT/walk_run" \
-  > /dev/null
+# (walked straight in one go: its looks every 0.4 m off)
+sed 's/, around: true//' scenarios/walk/walk_nothing_carpet.yaml > "$OUT/walk_straight.yaml"
+"$LEGIPULATE" run "$OUT/walk_straight.yaml" --out "$OUT/walk_run" --log "$OUT/walk_run" > /dev/null
 "$PYTHON" tools/plot_results.py --runs "$OUT/runs" --results "$OUT/batch/results.json" \
   --walk "$OUT/walk_run" --out "$OUT"

@@ -2,9 +2,12 @@
 """The walks of a batch, per scenario: outcomes, how far and how straight, speed, peak current,
 cost of transport, and the trials' real-time factor.
 
-Usage: tools/walk_report.py RESULTS.json      (a `legipulate batch` of scenarios that walk,
-                                               e.g. scenarios/walk/)
-Prints a Markdown table. The speed is the torso's displacement over the walk's duration (ramps
+Usage: tools/walk_report.py [--obstacles] RESULTS.json   (a `legipulate batch` of scenarios
+                                                         that walk, e.g. scenarios/walk/)
+Prints a Markdown table. With --obstacles, a table of each obstacle's own course instead (the
+record's `obstacles`): in how many trials it was met and where (the torso's travel along the
+line), how its first manipulation ended, and how it ended (passed, blocked, touched, not
+reached). The speed is the torso's displacement over the walk's duration (ramps
 and the last steps included); the cost of transport is the servos' positive mechanical work over
 (the robot's weight x the distance); the real-time factor is simulated over wall time of the
 whole trial (settle, look, manipulation, walk). Means over the scenario's trials, min..max beside
@@ -25,11 +28,37 @@ def spread(values, fmt):
     return text
 
 
+def count(values):
+    seen = {}
+    for v in values:
+        seen[v] = seen.get(v, 0) + 1
+    return " ".join("%s:%d" % kv for kv in sorted(seen.items())) or "-"
+
+
+def obstacles_table(names, trials):
+    print("| scenario | obstacle | met | met at m | first manipulation | final |")
+    print("|---|---|---|---|---|---|")
+    for name in names:
+        ts = [t for t in trials if t.get("scenario") == name and t.get("obstacles")]
+        if not ts:
+            continue
+        for i, first in enumerate(ts[0]["obstacles"]):
+            os_ = [t["obstacles"][i] for t in ts]
+            met = [o["met_at_m"] for o in os_ if o["met_at_m"] is not None]
+            print("| %s | %s | %d/%d | %s | %s | %s |" % (
+                name, first["name"], len(met), len(os_), spread(met, "%.2f"),
+                count([o["first_attempt"]["end"] for o in os_ if o["first_attempt"]]),
+                count([o["final"] for o in os_])))
+
+
 def main(argv):
-    if len(argv) != 2:
+    args = argv[1:]
+    per_obstacle = "--obstacles" in args
+    args = [a for a in args if a != "--obstacles"]
+    if len(args) != 1:
         print(__doc__.strip(), file=sys.stderr)
         return 2
-    path = argv[1]
+    path = args[0]
     try:
         with open(path) as f:
             results = json.load(f)
@@ -38,6 +67,9 @@ def main(argv):
         print("walk_report: %s: not a batch's results.json (%s)" % (path, e), file=sys.stderr)
         return 2
     names = [s["name"] for s in results.get("scenarios", [])]
+    if per_obstacle:
+        obstacles_table(names, trials)
+        return 0
     print("| scenario | trials | outcomes | walked m | lateral mm | heading deg | tilt deg "
           "| peak mA | speed m/s | cost of transport | contacts | real time x |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")

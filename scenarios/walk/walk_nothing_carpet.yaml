@@ -1,4 +1,5 @@
-# Nothing in front, on carpet: the robot looks, then walks 1 m straight ahead (tripod, 0.08 m/s)
+# Nothing in front, on carpet: the robot looks, then walks 1 m ahead (tripod, 0.08 m/s), looking
+# again every 0.4 m (walk.around)
 name: walk_nothing_carpet
 description: "Nothing in front on carpet: a 1 m tripod walk"
 seed: 1
@@ -6,5 +7,5 @@ trials: 10
 surface: carpet
 objects: []
 randomize: {position_mm: 10, yaw_deg: 5, friction_frac: 0.1}
-walk: {distance_m: 1.0, gait: tripod, speed_m_s: 0.08}
+walk: {distance_m: 1.0, gait: tripod, speed_m_s: 0.08, around: true}
 expect: {outcome: no_obstacle, min_success_rate: 0.9}

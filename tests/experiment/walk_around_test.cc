@@ -50,7 +50,7 @@ expect: {outcome: no_obstacle}
 TEST(WalkAround, ABoxAtTheFrontFeetIsMovedAheadAndThenPassedWithoutContact) {
   scenario::Scenario s =
       scenario::LoadScenario(test::Source("scenarios/walk/walk_object2_carpet.yaml"));
-  s.walk.around = true;
+  ASSERT_TRUE(s.walk.around);
   experiment::TrialOptions o;
   const experiment::TrialRecord r = experiment::RunTrial(s, o);
   ExpectSafe(r);

@@ -340,9 +340,11 @@ TEST_F(Walk, OneMetreOfWaveOnEverySurface) {
   ExpectStraightOnEverySurface(p);
 }
 
-// whole trials that walk (scenarios/walk/): the outcome needs the walk
+// whole trials that walk (scenarios/walk/): the outcome needs the walk. These are of the straight
+// walk, unseen (walk.around off; walk_around_test.cc has the planned one)
 experiment::TrialRecord WalkTrial(const std::string& file, int trial) {
   scenario::Scenario s = scenario::LoadScenario(test::Source(file));
+  s.walk.around = false;
   experiment::TrialOptions o;
   o.trial = trial;
   return experiment::RunTrial(s, o);
@@ -385,6 +387,7 @@ TEST(WalkTrial, NothingInFrontNeedsTheWalkAndGetsIt) {
 // lane narrower than the torso's sway is `blocked`, and its note says why
 TEST(WalkTrial, AWalkThatLeavesItsLaneIsBlocked) {
   scenario::Scenario s = scenario::LoadScenario(test::Source("scenarios/walk/walk_nothing_carpet.yaml"));
+  s.walk.around = false;
   experiment::TrialOptions o;
   const experiment::TrialRecord wide = experiment::RunTrial(s, o);
   ASSERT_TRUE(wide.walk.in_lane);
