@@ -2,6 +2,7 @@
 // passthrough.cc, voxel_grid.cc, ground_ransac.cc and clusters.cc (fast_stages.h); the box and
 // key points, shared with the reference pipeline, in stages.cc.
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -142,20 +143,36 @@ void ObstacleDetector::Reserve(const Intrinsics& intrinsics) {
 void ObstacleDetector::Reserve(const Cloud& like) { impl_->passthrough.Reserve(like); }
 
 namespace {
+// metre: a pixel beside the object this much nearer the camera than the object's voxel is
+// something in front of it (a leg of the robot's, another object), well above the depth noise
+constexpr double kOccluderNearerM = 0.03;
+
 // Detection::cut_*: the chosen cluster's voxels projected into the image (the frame's intrinsics
-// and camera pose), each with its voxel's width in pixels at its depth
+// and camera pose), each with its voxel's width in pixels at its depth. Looking out from a voxel
+// on one side, past its width, the first pixel with a depth tells: none before the image's edge
+// (the edge, or the invalid band a stereo camera has along it: the D435's left), or one nearer
+// the camera (something in front) is a side the object may go on beyond, unseen; one farther
+// (the floor behind it) is its seen edge. Holes between (a stereo shadow) are looked past.
 void FindCutByTheView(const DepthImage& depth, double leaf_m, Detection* d) {
   const Intrinsics& k = depth.intrinsics;
   const Eigen::Isometry3d optical_from_body = depth.body_from_optical.inverse();
+  auto hidden = [&](double u, double v, int step_u, int step_v, double z) {
+    int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
+    for (; iu >= 0 && iv >= 0 && iu < k.width && iv < k.height; iu += step_u, iv += step_v) {
+      const float at = depth.at(iu, iv);
+      if (at > 0) return at < z - kOccluderNearerM;
+    }
+    return true;  // no depth up to the edge
+  };
   for (const Eigen::Vector3f& p : d->object_points_m) {
     const Eigen::Vector3d c = optical_from_body * p.cast<double>();
     if (!(c.z() > 0)) continue;
     const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
     const double du = k.fx * leaf_m / c.z(), dv = k.fy * leaf_m / c.z();
     // optical x is right in the image: the body's -y
-    d->cut_left = d->cut_left || u < du;
-    d->cut_right = d->cut_right || u > k.width - 1 - du;
-    d->cut_top = d->cut_top || v < dv;
+    d->cut_left = d->cut_left || hidden(u - du - 2, v, -1, 0, c.z());
+    d->cut_right = d->cut_right || hidden(u + du + 2, v, 1, 0, c.z());
+    d->cut_top = d->cut_top || hidden(u, v - dv - 2, 0, -1, c.z());
   }
 }
 }  // namespace

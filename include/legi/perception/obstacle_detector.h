@@ -97,8 +97,10 @@ struct Detection {
   int edge_pixels_dropped = 0;   // flying pixels the depth-edge filter removed (organized input)
   int self_points_dropped = 0;   // workspace points on the robot's own links (SetSelf)
   int fringe_voxels_dropped = 0;  // the chosen cluster's sparse voxels left out of the box
-  // The chosen cluster reaches the depth image's edge (a voxel of it within a voxel's width of
-  // the border): the object may go on beyond what the camera sees. Left and right as in the
+  // The chosen cluster reaches the depth image's edge (beyond a voxel of it, no depth up to the
+  // border: the edge itself, or a stereo camera's invalid band along it), or on that side
+  // something nearer hides it (the first depth beyond a voxel 3 cm or more nearer the camera: a
+  // leg, another object): the object may go on beyond what the camera sees. Left and right as in the
   // body frame (+y left); far: the image's top edge. Depth image input only (a cloud has no
   // border): false otherwise.
   bool cut_left = false, cut_right = false, cut_top = false;
