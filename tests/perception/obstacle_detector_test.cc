@@ -150,6 +150,22 @@ TEST(Pipeline, ABoxCutByTheImagesEdgeIsToldSo) {
     // what is in view of it ends short of its true outer side
     EXPECT_LT(std::abs(d.box.center_m.y()) + d.box.size_m.y() / 2, 0.95);
   }
+  // a box whose outer part lies in invalid pixels up to the image's edge (the D435's band of no
+  // depth along its left edge, wider when nearer): cut on that side only
+  {
+    const SceneBox box = BoxOnFloor(0.45, 0.25, 0.10, 0.10, 0.10, 0, kFloorZ);
+    DepthImage frame = Frame({box});
+    const Eigen::Vector3d c = frame.body_from_optical.inverse() * box.center_m;
+    const int u_center = static_cast<int>(frame.intrinsics.fx * c.x() / c.z() + frame.intrinsics.cx);
+    ASSERT_GT(u_center, 0);
+    for (int v = 0; v < frame.intrinsics.height; ++v) {
+      for (int u = 0; u < u_center; ++u) frame.depth_m[v * frame.intrinsics.width + u] = 0;
+    }
+    const Detection banded = DetectObstacle(frame, wide);
+    ASSERT_TRUE(banded.detected) << banded.failure;
+    EXPECT_TRUE(banded.cut_left);
+    EXPECT_FALSE(banded.cut_right);
+  }
   // and a box taller than the view at its distance is cut at the top
   const Detection tall = DetectObstacle(Frame({BoxOnFloor(0.45, 0, 0.10, 0.10, 0.60, 0, kFloorZ)}), wide);
   ASSERT_TRUE(tall.detected) << tall.failure;
