@@ -116,5 +116,28 @@ TEST(WalkAround, ALaneTooNarrowForTheStepEndsInAPushOrBlockedNeverInAContact) {
   EXPECT_EQ(post.final_result, "blocked");
 }
 
+// a post on the path 1.3 m ahead is out of the first look's sight: the robot walks, looks
+// again, sees it in its way, and stops there, before it, at stance: never walked into
+TEST(WalkAround, AnObstacleSeenWhileWalkingStopsTheWalkBeforeIt) {
+  const scenario::Scenario s =
+      scenario::LoadScenario(test::Source("scenarios/courses/course_post.yaml"));
+  experiment::TrialOptions o;
+  const experiment::TrialRecord r = experiment::RunTrial(s, o);
+  ExpectSafe(r);
+  ASSERT_EQ(r.obstacles.size(), 1u);
+  const experiment::TrialRecord::Obstacle& post = r.obstacles[0];
+  EXPECT_TRUE(post.met);
+  // met after at least one part of straight walking (walk.look_every_m), not at the first look
+  EXPECT_GE(post.met_at_m, s.walk.look_every_m - 0.05) << post.met_at_m;
+  EXPECT_TRUE(Has(r.walk.plan, "straight: nothing seen ahead")) << r.walk.plan;
+  EXPECT_TRUE(Has(r.walk.plan, "no way past")) << r.walk.plan;
+  EXPECT_EQ(post.final_result, "blocked");
+  EXPECT_EQ(r.outcome, scenario::Outcome::kBlocked) << r.note;
+  // stopped short of it: its near face 1.25 m ahead of the torso's start, the front feet 0.2 m
+  // ahead of the torso
+  EXPECT_GT(r.walk.distance_m, post.met_at_m - 0.05);
+  EXPECT_LT(r.walk.distance_m, 1.25 - 0.2) << "walked up to the post";
+}
+
 }  // namespace
 }  // namespace legi
