@@ -107,7 +107,7 @@ json ObstaclesJson(const std::vector<TrialRecord::Obstacle>& obstacles) {
     all.push_back({{"name", o.name},
                    {"met_at_m", o.met ? json(o.met_at_m) : json(nullptr)},
                    {"actions", o.actions},
-                   {"first_attempt", o.manipulated ? json{{"end", o.first_attempt},
+                   {"first_attempt", o.manipulated() ? json{{"end", o.first_attempt},
                                                           {"in_corridor", o.first_attempt_in_corridor}}
                                                    : json(nullptr)},
                    {"final", o.final_result}});

@@ -13,8 +13,8 @@ using nlohmann::json;
 using internal::FaultsJson;
 using internal::GuardJson;
 using internal::NamedPoses;
-using internal::Vec;
 using internal::ObstaclesJson;
+using internal::Vec;
 using internal::WalkJson;
 }  // namespace
 
@@ -269,7 +269,8 @@ void VisitAfter(const TrialRecord& r, RecordVisitor& v) {
            "holds `plan` and zeros"},
           r.walk.walked || !r.walk.plan.empty() ? WalkJson(r.walk) : json(nullptr));
   v.Field({"obstacles", "array or null",
-           "each object's own course when the scenario walks (null when it does not), in the "
+           "each object's own course when the scenario walks (null when it does not, or has no "
+           "objects), in the "
            "scenario's order: `name`; `met_at_m` (the torso's travel along the line, metre, when "
            "a look first found it in the way or a manipulation was first made on it; null when "
            "never); `actions` (what the robot did about it, in order: each manipulation as "

@@ -30,7 +30,7 @@ nlohmann::json Vec(const std::array<double, 3>& p);
 nlohmann::json NamedPoses(const std::vector<std::string>& names,
                           const std::vector<std::array<double, 3>>& poses);
 nlohmann::json WalkJson(const TrialRecord::Walk& w);
-// each object's own course in a walking trial; null when the scenario does not walk
+// each object's own course in a walking trial; null when there is none (no walk, no object)
 nlohmann::json ObstaclesJson(const std::vector<TrialRecord::Obstacle>& obstacles);
 nlohmann::json GuardJson(const std::vector<TrialRecord::GuardEvent>& events);
 nlohmann::json FaultsJson(const TrialRecord& r);  // VisitRecordFaults' fields

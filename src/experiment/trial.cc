@@ -41,6 +41,11 @@ namespace {
 
 double Horizontal(const Eigen::Vector3d& d) { return std::hypot(d.x(), d.y()); }
 
+// the record's name for the legs that act: "both", or the one leg's ("AL")
+std::string LegsName(const std::vector<int>& legs) {
+  return legs.size() == 2 ? "both" : kLegNames[legs[0]];
+}
+
 }  // namespace
 
 // --- the trial, in phases --------------------------------------------------------------------
@@ -56,6 +61,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
                    : scenario::BehaviourSpec()),
       servo_(scenario::LoadServoConfig(o.files.servos, s.model)),
       controller_(scenario::LoadControllerConfig(o.files.controller, s.model)),
+      walk_look_(WalkLookParams(s)),
       world_(TrialWorld(s, seeds_, o.files)),
       sim_(world_, servo_),
       kin_(kinematics::RobotKinematics::FromUrdf(UrdfOf(o.files))),
@@ -63,7 +69,7 @@ TrialRun::TrialRun(const scenario::Scenario& s, const TrialOptions& o)
       mission_(kin_, s, behaviour_),
       camera_(sim_, s.camera, seeds_.camera()),
       loop_(sim_, servo_.bus_period_s),
-      perception_(camera_, s.perception, WalkLookParams(s)),
+      perception_(camera_, s.perception, walk_look_),
       faults_(s.faults.servos, r_) {
   r_.scenario = s.name;
   r_.file = s.file;
@@ -205,11 +211,9 @@ bool TrialRun::Attempt(int attempt, bool for_walk, const scenario::BehaviourSpec
   if (seen >= 0) {
     const std::string end =
         ctl.overload() ? "overload_abort" : ctl.fault() ? "fault_abort" : "completed";
-    ObstacleAction(seen, b.name + " (" + (legs.size() == 2 ? "both" : kLegNames[legs[0]]) +
-                             "): " + end);
+    ObstacleAction(seen, b.name + " (" + LegsName(legs) + "): " + end);
     TrialRecord::Obstacle& o = r_.obstacles[seen];
-    if (!o.manipulated) {
-      o.manipulated = true;
+    if (!o.manipulated()) {
       o.first_attempt = end;
       o.first_attempt_in_corridor = InCorridor(world_.objects[seen].spec,
                                                ToBody(sim_.ObjectPose(seen), start_), r_.corridor);
@@ -233,7 +237,7 @@ bool TrialRun::Attempt(int attempt, bool for_walk, const scenario::BehaviourSpec
 // the leg and the key point of the first attempt, and the true key point it stands for
 void TrialRun::RecordFirstAttempt(const control::ManipulationController& ctl,
                                   const scenario::BehaviourSpec& b, const std::vector<int>& legs) {
-  r_.leg = legs.size() == 2 ? "both" : kLegNames[legs[0]];
+  r_.leg = LegsName(legs);
   const Eigen::Vector3d kp_body =
       ctl.plans()[0].key_point_m + Eigen::Vector3d(ctl.shift().x(), ctl.shift().y(), 0);
   r_.has_key_point = true;

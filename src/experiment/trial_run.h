@@ -3,8 +3,9 @@
 #pragma once
 
 #include <chrono>
-#include <map>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,9 @@ class TrialRun {
   // behaviour: the one to run (default: the scenario's)
   bool Attempt(int attempt, bool for_walk = false,
                const scenario::BehaviourSpec* behaviour = nullptr);
-  mission::WalkPath PlanTheWalk(const scenario::WalkSpec& rest);  // a look, the path from it
+  // a walk's look (number `look`, from 1), the path from it, shown in the video and noted in
+  // the record's obstacles
+  mission::WalkPath PlanTheWalk(const scenario::WalkSpec& rest, int look);
   void WalkAround(WalkWatch* watch, double* odometry_m);  // odometry_m: along the line
   bool WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* watch, double* progress);
   void RecordFirstAttempt(const control::ManipulationController& ctl,
@@ -78,6 +81,8 @@ class TrialRun {
   scenario::BehaviourSpec at_feet_;  // walk.around: walk.at_feet_behaviour
   scenario::ServoConfig servo_;
   scenario::ControllerConfig controller_;  // the controller's own calibration
+  // walk.around: the walk looks' perception (its own passthrough), none without
+  const std::optional<scenario::PerceptionParams> walk_look_;
   sim::WorldSpec world_;
   sim::Simulation sim_;
   kinematics::RobotKinematics kin_;
@@ -100,7 +105,7 @@ class TrialRun {
   bool last_fault_abort_ = false;
   bool walk_refused_ = false;  // the scenario's walk was not made: no way past within the lane
   int refused_at_ = -1;        // the object the walk refused at (the scorer's match), -1 none
-  std::map<int, bool> touched_;  // the objects the robot touched while walking (WalkWatch)
+  std::set<int> touched_;  // the objects the robot touched while walking (WalkWatch)
   bool may_retry_ = true;  // the mission allows another attempt after the last one
   bool may_act_ = true;    // the mission allows another manipulation at all (the walk's pushes)
   double drift_ = 0;  // metre: the torso's horizontal displacement before any walk

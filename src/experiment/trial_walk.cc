@@ -63,9 +63,7 @@ void TrialRun::WalkAround(WalkWatch* watch, double* odometry_m) {
   for (int look = 0; look < kMostLooks && s_.walk.distance_m - progress > kArrivedM; ++look) {
     scenario::WalkSpec rest = s_.walk;
     rest.distance_m = s_.walk.distance_m - progress;
-    mission::WalkPath path = PlanTheWalk(rest);
-    if (video_) video_->ShowLook(sim_, perception_.Latest(), path, look + 1);
-    NoteThePlan(path);
+    mission::WalkPath path = PlanTheWalk(rest, look + 1);
     while (!path.passable && may_act_ && pushes < s_.walk.pushes) {
       ++pushes;
       const int before = r_.attempts;
@@ -76,9 +74,7 @@ void TrialRun::WalkAround(WalkWatch* watch, double* odometry_m) {
       Attempt(r_.attempts, true, &b);
       if (r_.attempts == before) break;  // not acted on
       Observe();
-      path = PlanTheWalk(rest);
-      if (video_) video_->ShowLook(sim_, perception_.Latest(), path, look + 1);
-      NoteThePlan(path);
+      path = PlanTheWalk(rest, look + 1);
     }
     w.plan += (w.plan.empty() ? "" : "; ") + path.why;
     if (std::abs(path.offset_m) > std::abs(w.offset_m)) w.offset_m = path.offset_m;
@@ -130,10 +126,13 @@ bool TrialRun::WalkParts(const std::vector<mission::WalkLeg>& parts, WalkWatch* 
 }
 
 // walk.around: a look, and the path of the walk that is left from what it shows
-mission::WalkPath TrialRun::PlanTheWalk(const scenario::WalkSpec& rest) {
+mission::WalkPath TrialRun::PlanTheWalk(const scenario::WalkSpec& rest, int look) {
   StandLooking(true);  // what lies ahead now, as the robot sees it, its own legs left out
-  return mission::PlanWalk(kin_, stance_.stance_q(), perception_.Latest(), rest,
-                           WalkLookParams(s_)->workspace);
+  const mission::WalkPath path = mission::PlanWalk(kin_, stance_.stance_q(), perception_.Latest(),
+                                                   rest, walk_look_->workspace);
+  if (video_) video_->ShowLook(sim_, perception_.Latest(), path, look);
+  NoteThePlan(path);
+  return path;
 }
 
 // what a look's plan did about the object it saw in the way (a step past, or none within the
@@ -170,8 +169,8 @@ int TrialRun::ObjectSeen(const perception::Detection& det) const {
 }
 
 double TrialRun::TravelNow() const {
-  const Eigen::Vector3d d = sim_.Torso().position - start_.position;
-  return std::cos(start_.yaw_rad) * d.x() + std::sin(start_.yaw_rad) * d.y();
+  const Eigen::Vector3d p = sim_.Torso().position;
+  return ToBody({p.x(), p.y(), 0}, start_)[0];
 }
 
 void TrialRun::ObstacleAction(int i, const std::string& action) {

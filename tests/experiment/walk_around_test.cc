@@ -87,7 +87,7 @@ TEST(WalkAround, APostBesideTheFeetsLineIsSteppedPastWithoutContact) {
   // met at the first look, never manipulated, passed
   ASSERT_EQ(r.obstacles.size(), 1u);
   EXPECT_TRUE(r.obstacles[0].met);
-  EXPECT_FALSE(r.obstacles[0].manipulated);
+  EXPECT_FALSE(r.obstacles[0].manipulated());
   ASSERT_EQ(r.obstacles[0].actions.size(), 1u);
   EXPECT_TRUE(Has(r.obstacles[0].actions[0], "stepped past")) << r.obstacles[0].actions[0];
   EXPECT_EQ(r.obstacles[0].final_result, "passed");
@@ -108,7 +108,7 @@ TEST(WalkAround, ALaneTooNarrowForTheStepEndsInAPushOrBlockedNeverInAContact) {
   // the post's own course: no way past, pushed, no way past still, refused at
   ASSERT_EQ(r.obstacles.size(), 1u);
   const experiment::TrialRecord::Obstacle& post = r.obstacles[0];
-  EXPECT_TRUE(post.manipulated);
+  EXPECT_TRUE(post.manipulated());
   ASSERT_GE(post.actions.size(), 3u);
   EXPECT_EQ(post.actions[0], "no way past: not within the lane");
   EXPECT_TRUE(Has(post.actions[1], "push_aside")) << post.actions[1];

@@ -122,9 +122,9 @@ struct TrialRecord {
     bool met = false;      // a look found it in the way, or a manipulation was made on it
     double met_at_m = 0;   // metre: the torso's travel along the line then (truth)
     std::vector<std::string> actions;  // in order: the walk's plans about it, its manipulations
-    bool manipulated = false;
-    std::string first_attempt;               // the first manipulation's end (completed, ...)
+    std::string first_attempt;  // the first manipulation's end (completed, ...); "" when none
     bool first_attempt_in_corridor = false;  // right after it: in the paper's corridor
+    bool manipulated() const { return !first_attempt.empty(); }
     std::string final_result;  // touched, blocked (the walk refused at it), passed, not_reached
   };
   std::vector<Obstacle> obstacles;

@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "legi/common/cpu_clock.h"
@@ -41,7 +42,7 @@ class WalkWatch : public LoopObserver {
     }
   }
   bool walking = false;
-  std::map<int, bool> touched;  // object index -> the robot touched it while walking
+  std::set<int> touched;  // the objects (index) the robot touched while walking
 
   void AfterStep(sim::Simulation& sim) override {
     if (!walking) return;
@@ -52,7 +53,7 @@ class WalkWatch : public LoopObserver {
       for (auto [robot, other] : {std::pair{b1, b2}, std::pair{b2, b1}}) {
         auto it = object_of_body_.find(other);
         if (m->body_rootid[robot] != robot_root_ || it == object_of_body_.end()) continue;
-        touched[it->second] = true;
+        touched.insert(it->second);
         if (!w_.obstacle_contact) {  // the first contact, told in the record
           w_.obstacle_contact = true;
           w_.contact_object = sim.world().objects[it->second].spec.name;
